@@ -8,8 +8,18 @@ centre of mass, in the axes of frame i.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+import ast
+import difflib
+import hashlib
+import keyword
+import math
+import operator
+import re
+from dataclasses import dataclass, fields
 from pathlib import Path
+
+import numpy as np
+import yaml
 
 Vec3 = tuple[float, float, float]
 Mat3 = tuple[Vec3, Vec3, Vec3]
@@ -78,3 +88,274 @@ class Robot:
     @property
     def dof(self) -> int:
         return len(self.joints)
+
+
+# --- Loading and validation -------------------------------------------------------------
+#
+# Every check raises the private _Invalid(field, message); parse_robot turns it into a
+# RobotFileError naming the file, so no parser needs to carry the file name around.
+
+DEFAULT_ROBOT = Path(__file__).parent / "robots" / "paper_arm.yaml"
+EMBEDDED_ROBOTS = (DEFAULT_ROBOT, DEFAULT_ROBOT.with_name("paper_arm_table1.yaml"))
+
+
+def load_robot(path: str | Path) -> Robot:
+    """Read, hash and validate a robot file; any problem is a RobotFileError."""
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise RobotFileError(path, "", f"cannot read the file: {exc.strerror or exc}") from None
+    try:
+        data = yaml.safe_load(raw)
+    except yaml.YAMLError as exc:
+        raise RobotFileError(path, "", _yaml_message(exc)) from None
+    return parse_robot(data, str(path), hashlib.sha256(raw).hexdigest())
+
+
+def parse_robot(data: object, source: str = "<memory>", sha256: str = "") -> Robot:
+    """Validate an already parsed robot file (a mapping) and build the Robot."""
+    try:
+        return _record(Robot, data, "", _ROBOT, _ROBOT_REQUIRED,
+                       {"source": source, "source_sha256": sha256})
+    except _Invalid as exc:
+        raise RobotFileError(source, exc.field, exc.message) from None
+
+
+class _Invalid(Exception):
+    def __init__(self, field: str, message: str):
+        super().__init__(field, message)
+        self.field, self.message = field, message
+
+
+def _yaml_message(exc: yaml.YAMLError) -> str:
+    mark, problem = getattr(exc, "problem_mark", None), getattr(exc, "problem", None)
+    if mark is None or problem is None:
+        return "malformed YAML: " + " ".join(str(exc).split())   # keep it to one line
+    return f"malformed YAML at line {mark.line + 1}, column {mark.column + 1}: {problem}"
+
+
+def _join(parent: str, key: str) -> str:
+    return f"{parent}.{key}" if parent else key
+
+
+def _found(value: object) -> str:
+    """Describe a value the way a YAML author wrote it, for 'expected X, got Y' messages."""
+    if value is None:
+        return "nothing"
+    if isinstance(value, bool):
+        return f"a boolean ({str(value).lower()})"
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return f"a list of {len(value)} item{'' if len(value) == 1 else 's'}" if value else "an empty list"
+    return repr(value)
+
+
+# --- Numbers: literals or small expressions such as "pi/2" -------------------------------
+
+_BINARY = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
+           ast.Div: operator.truediv, ast.Pow: operator.pow}
+_UNARY = {ast.UAdd: operator.pos, ast.USub: operator.neg}
+_NAMES = {"pi": math.pi, "inf": math.inf}   # inf only survives where limits allow it
+
+
+def _evaluate(node: ast.AST) -> float:
+    """Evaluate a whitelisted arithmetic expression tree; anything else is a ValueError."""
+    if isinstance(node, ast.Constant) and type(node.value) in (int, float):   # not bool/complex
+        return float(node.value)
+    if isinstance(node, ast.Name) and node.id in _NAMES:
+        return _NAMES[node.id]
+    if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
+        return _UNARY[type(node.op)](_evaluate(node.operand))
+    if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
+        result = _BINARY[type(node.op)](_evaluate(node.left), _evaluate(node.right))
+        if isinstance(result, complex):   # e.g. (-8)**(1/3)
+            raise ArithmeticError("the result is not a real number")
+        return result
+    raise ValueError(node)
+
+
+def _number(value: object, field: str, *, finite: bool = True) -> float:
+    # bool is a subclass of int, but a YAML `true` is never meant as 1.
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise _Invalid(field, f"expected a number, got {_found(value)}")
+    try:
+        x = _evaluate(ast.parse(value.strip(), mode="eval").body) if isinstance(value, str) \
+            else float(value)
+    except (SyntaxError, ValueError, RecursionError):
+        raise _Invalid(field, f"expected a number, got {value!r}") from None
+    except OverflowError:
+        raise _Invalid(field, f"cannot evaluate {value!r}: the result is too large") from None
+    except ArithmeticError as exc:
+        raise _Invalid(field, f"cannot evaluate {value!r}: {exc}") from None
+    if math.isnan(x):
+        raise _Invalid(field, f"expected a number, got {value!r}")
+    if finite and math.isinf(x):
+        raise _Invalid(field, f"expected a finite number, got {value!r}")
+    return x
+
+
+def _nonnegative(value: object, field: str) -> float:
+    x = _number(value, field)
+    if x < 0:
+        raise _Invalid(field, f"expected a number >= 0, got {x:g}")
+    return x
+
+
+def _limit(value: object, field: str) -> float:
+    x = _number(value, field, finite=False)
+    if not x > 0:
+        raise _Invalid(field, f"expected a number > 0 (.inf for no limit), got {x:g}")
+    return x
+
+
+def _vector(value: object, field: str, n: int = 3, *, finite: bool = True) -> tuple[float, ...]:
+    if not isinstance(value, list) or len(value) != n:
+        raise _Invalid(field, f"expected a list of {n} numbers, got {_found(value)}")
+    return tuple(_number(x, f"{field}[{i}]", finite=finite) for i, x in enumerate(value))
+
+
+def _range(value: object, field: str) -> tuple[float, float]:
+    lo, hi = _vector(value, field, 2, finite=False)
+    if not lo < hi:
+        raise _Invalid(field, f"expected [lo, hi] with lo < hi, got [{lo:g}, {hi:g}]")
+    return lo, hi
+
+
+# --- Inertia ------------------------------------------------------------------------------
+
+_RTOL = 1e-9   # relative to the largest entry / principal moment: absorbs decimal round-off
+
+
+def _inertia(value: object, field: str) -> Mat3:
+    """A 6-vector [Ixx, Iyy, Izz, Ixy, Iyz, Ixz] (tensor entries, as in the Robotics
+    Toolbox) or a symmetric 3x3 list; checked to be the inertia of some real body."""
+    if isinstance(value, list) and len(value) == 3 and all(isinstance(r, list) for r in value):
+        m = np.array([_vector(row, f"{field}[{i}]") for i, row in enumerate(value)])
+        _check_symmetric(m, field)
+        m = (m + m.T) / 2   # exact for symmetric input, removes round-off otherwise
+    elif isinstance(value, list) and len(value) == 6:
+        xx, yy, zz, xy, yz, xz = _vector(value, field, 6)
+        m = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    else:
+        raise _Invalid(field, "expected 6 numbers [Ixx, Iyy, Izz, Ixy, Iyz, Ixz] or a 3x3 "
+                              f"matrix, got {_found(value)}")
+    _check_realisable(m, field)
+    return tuple(tuple(float(x) for x in row) for row in m)
+
+
+def _check_symmetric(m: np.ndarray, field: str) -> None:
+    tol = _RTOL * np.abs(m).max()
+    for i, j in ((0, 1), (0, 2), (1, 2)):
+        if abs(m[i, j] - m[j, i]) > tol:
+            raise _Invalid(field, f"expected a symmetric matrix, got [{i}][{j}] = {m[i, j]:g} "
+                                  f"but [{j}][{i}] = {m[j, i]:g}")
+
+
+def _check_realisable(m: np.ndarray, field: str) -> None:
+    a, b, c = np.linalg.eigvalsh(m)   # principal moments, ascending
+    tol = _RTOL * max(abs(a), abs(c))
+    moments = f"principal moments ({a:.6g}, {b:.6g}, {c:.6g})"
+    if a < -tol:
+        raise _Invalid(field, f"expected a positive semi-definite inertia, got {moments}")
+    # Sorted ascending, a + b >= c is the only one of the three inequalities that can fail.
+    if a + b < c - tol:
+        raise _Invalid(field, f"not physically realisable: {moments} violate the triangle "
+                              f"inequality ({a:.6g} + {b:.6g} < {c:.6g})")
+
+
+# --- Names and conventions ----------------------------------------------------------------
+
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_C99_KEYWORDS = frozenset("""auto break case char const continue default do double else enum
+    extern float for goto if inline int long register restrict return short signed sizeof
+    static struct switch typedef union unsigned void volatile while _Bool _Complex
+    _Imaginary""".split())
+_DH_CONVENTIONS = ("standard", "modified")
+
+
+def _name(value: object, field: str) -> str:
+    # The name prefixes every generated C and Python symbol.
+    if not isinstance(value, str) or not _IDENTIFIER.fullmatch(value):
+        raise _Invalid(field, "expected a C identifier (letters, digits and '_', not starting "
+                              f"with a digit), got {_found(value)}")
+    if value in _C99_KEYWORDS or keyword.iskeyword(value):
+        raise _Invalid(field, f"expected an identifier that is not a C99 or Python keyword, "
+                              f"got the keyword {value!r}")
+    return value
+
+
+def _dh(value: object, field: str) -> str:
+    if value not in _DH_CONVENTIONS:
+        raise _Invalid(field, f"unknown DH convention {_found(value)}; expected 'standard' "
+                              "or 'modified'")
+    return value
+
+
+# --- Mappings -----------------------------------------------------------------------------
+
+def _fields(value: object, field: str, allowed: dict, required: tuple[str, ...]) -> dict:
+    """Check a mapping's keys against the schema; unknown keys are reported before missing
+    ones, since a misspelt key is usually both."""
+    if not isinstance(value, dict):
+        raise _Invalid(field, f"expected a mapping (fields: {', '.join(allowed)}), "
+                              f"got {_found(value)}")
+    for key in value:
+        if key not in allowed:
+            raise _Invalid(_join(field, str(key)), _unknown(str(key), allowed))
+    for key in required:
+        if key not in value:
+            raise _Invalid(_join(field, key), "missing required field")
+    return value
+
+
+def _unknown(key: str, allowed: dict) -> str:
+    close = difflib.get_close_matches(key, allowed, n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else f"; expected one of {', '.join(allowed)}"
+    return f"unknown field {key!r}{hint}"
+
+
+def _record(cls: type, value: object, field: str, parsers: dict,
+            required: tuple[str, ...] = (), defaults: dict | None = None):
+    """Build dataclass cls from a mapping whose keys are parsed by parsers[key]; keys absent
+    from the mapping take defaults, then the dataclass's own defaults."""
+    given = _fields(value, field, parsers, required)
+    parsed = {key: parsers[key](v, _join(field, key)) for key, v in given.items()}
+    return cls(**{**(defaults or {}), **parsed})
+
+
+def _joints(value: object, field: str) -> tuple[Joint, ...]:
+    if not isinstance(value, list) or not value:
+        raise _Invalid(field, f"expected a non-empty list of joints, got {_found(value)}")
+    return tuple(_record(Joint, j, f"{field}[{i}]", _JOINT, _JOINT_REQUIRED, {"offset": 0.0})
+                 for i, j in enumerate(value))
+
+
+def _friction(value: object, field: str) -> Friction:
+    return _record(Friction, value, field, dict.fromkeys(_names(Friction), _nonnegative))
+
+
+def _limits(value: object, field: str) -> Limits:
+    return _record(Limits, value, field, {"q": _range, "dq": _limit, "torque": _limit})
+
+
+def _base(value: object, field: str) -> BasePose:
+    return _record(BasePose, value, field, dict.fromkeys(_names(BasePose), _vector))
+
+
+def _payload(value: object, field: str) -> Payload:
+    return _record(Payload, value, field, {"mass": _nonnegative, "com": _vector}, ("mass",))
+
+
+def _names(cls: type) -> list[str]:
+    return [f.name for f in fields(cls)]
+
+
+# The schema: key -> parser; dict order is the order messages list the fields in.
+_JOINT = {"a": _number, "alpha": _number, "d": _number, "offset": _number,
+          "mass": _nonnegative, "com": _vector, "inertia": _inertia,
+          "friction": _friction, "limits": _limits}
+_JOINT_REQUIRED = ("a", "alpha", "d", "mass", "com", "inertia")
+_ROBOT = {"name": _name, "dh": _dh, "gravity": _vector, "base": _base, "joints": _joints,
+          "payload": _payload}
+_ROBOT_REQUIRED = ("name", "dh", "gravity", "joints")

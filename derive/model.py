@@ -1,0 +1,65 @@
+"""The model API as function specs: what `derive` generates for every robot."""
+from __future__ import annotations
+
+import sympy as sp
+
+from .dynamics import Dynamics
+from .kinematics import (end_effector_pose, is_planar_2r, jacobian, joint_symbols,
+                         planar_2r_inverse_kinematics)
+from .spec import Argument, FunctionSpec
+from .symbolic import Chain, Graph
+
+
+def _flat(matrix) -> tuple:
+    return tuple(x for row in matrix for x in row)
+
+
+def model_specs(chain: Chain, graph: Graph) -> list[FunctionSpec]:
+    n = chain.dof
+    q, dq, ddq, tau = (joint_symbols(n, name) for name in ("q", "dq", "ddq", "tau"))
+    arg_q = Argument("q", (n,), "joint angles [rad]", tuple(q))
+    arg_dq = Argument("dq", (n,), "joint velocities [rad/s]", tuple(dq))
+    arg_ddq = Argument("ddq", (n,), "joint accelerations [rad/s^2]", tuple(ddq))
+    arg_tau = Argument("tau", (n,), "joint torques [N m]", tuple(tau))
+    dyn = Dynamics(graph, chain, q)
+
+    def out(doc, shape, exprs):
+        return (Argument("out", shape, doc, expressions=tuple(exprs)),)
+
+    specs = [
+        FunctionSpec("mass_matrix", "Joint-space mass matrix M(q), symmetric positive definite.",
+                     (arg_q,), out("M(q) [kg m^2], row-major", (n, n), _flat(dyn.mass_matrix()))),
+        FunctionSpec("coriolis_matrix", "Coriolis matrix C(q, dq) in the Christoffel form "
+                     "(dM/dt - 2C is skew-symmetric).", (arg_q, arg_dq),
+                     out("C(q, dq) [kg m^2/s], row-major", (n, n), _flat(dyn.coriolis_matrix(dq)))),
+        FunctionSpec("gravity_torque", "Gravity torque G(q) = dV/dq.", (arg_q,),
+                     out("G(q) [N m]", (n,), dyn.gravity_torque())),
+        FunctionSpec("friction_torque", "Friction F(dq) = Fv dq + Fc sign(dq), sign(0) = 0.", (arg_dq,),
+                     out("F(dq) [N m]", (n,), dyn.friction_torque(dq))),
+        FunctionSpec("inverse_dynamics", "Inverse dynamics tau = M ddq + C dq + G + F.",
+                     (arg_q, arg_dq, arg_ddq), out("tau [N m]", (n,), dyn.inverse_dynamics(dq, ddq))),
+        FunctionSpec("forward_dynamics", "Forward dynamics ddq = M^-1 (tau - C dq - G - F).",
+                     (arg_q, arg_dq, arg_tau), out("ddq [rad/s^2]", (n,), dyn.forward_dynamics(dq, tau))),
+        FunctionSpec("end_effector_pose", "End-effector pose: homogeneous transform of frame n in "
+                     "the world frame (base pose composed with the DH chain).", (arg_q,),
+                     out("T [m], 4x4 row-major", (4, 4), _flat(end_effector_pose(graph, chain, q)))),
+        FunctionSpec("jacobian", "Geometric Jacobian of the end-effector origin in world axes, "
+                     "linear rows first.", (arg_q,),
+                     out("J, 6 x n row-major", (6, n), _flat(jacobian(graph, chain, q)))),
+    ]
+    if is_planar_2r(chain):
+        specs.append(_inverse_kinematics_spec(chain))
+    return specs
+
+
+def _inverse_kinematics_spec(chain: Chain) -> FunctionSpec:
+    x, y = sp.symbols("target0 target1", real=True)
+    up, down, reach = planar_2r_inverse_kinematics(chain, x, y)
+    return FunctionSpec(
+        "inverse_kinematics",
+        "Analytic inverse kinematics of the planar 2R arm for a tip at (x, y) in the base plane. "
+        "out = [q1_up, q2_up, q1_down, q2_down, reach]; elbow up is q2 >= 0. reach = 1 - cos(q2)^2 "
+        "is negative when the target is unreachable, and then the angles are NaN.",
+        (Argument("target", (2,), "tip position (x, y) in the base frame [m]", (x, y)),),
+        (Argument("out", (5,), "both elbow solutions [rad] and the reach measure",
+                  expressions=(*up, *down, reach)),))

@@ -1,0 +1,113 @@
+"""Expression printers, one per language.  They print single expressions; the layout of a
+file (signatures, temporaries, outputs) is the templates' job.
+
+C: one source serves float and double.  Every literal goes through ``<NAME>_R(x)``, which
+pastes an ``F`` suffix in float builds, and every libm call through a macro that picks
+``sinf`` or ``sin``, so a float build never promotes to double (SymForce and sympy's
+float32 printer do the same at generation time; CasADi's C keeps double literals).
+Python: numpy ufuncs, so that every function also accepts a batch of states.
+"""
+from __future__ import annotations
+
+import sympy as sp
+from sympy.printing.c import C99CodePrinter
+from sympy.printing.pycode import PythonCodePrinter
+
+
+def float_literal(x) -> str:
+    """Shortest decimal that round-trips the double (repr); always with a dot or exponent."""
+    text = repr(float(x))
+    return text if any(ch in text for ch in ".en") else text + ".0"
+
+
+class CPrinter(C99CodePrinter):
+    FUNCTIONS = {"sin": "SIN", "cos": "COS", "tan": "TAN", "asin": "ASIN", "acos": "ACOS",
+                 "atan": "ATAN", "atan2": "ATAN2", "sqrt": "SQRT", "exp": "EXP", "log": "LOG",
+                 "tanh": "TANH", "Abs": "FABS"}
+
+    def __init__(self, prefix: str):
+        super().__init__({"strict": False})
+        self.macro = prefix.upper()
+        self.helper = prefix
+
+    def _print_Symbol(self, expr):
+        return expr.name
+
+    def _print_Float(self, expr):
+        return f"{self.macro}_R({float_literal(expr)})"
+
+    def _print_Integer(self, expr):
+        return f"{self.macro}_R({float_literal(int(expr))})"
+
+    def _print_Rational(self, expr):
+        return f"{self.macro}_R({float_literal(expr.p / expr.q)})"
+
+    def _print_Function(self, expr):
+        name = type(expr).__name__
+        if name in self.FUNCTIONS:
+            args = ", ".join(self._print(a) for a in expr.args)
+            return f"{self.macro}_{self.FUNCTIONS[name]}({args})"
+        return super()._print_Function(expr)
+
+    _print_sin = _print_cos = _print_tan = _print_asin = _print_acos = _print_Function
+    _print_atan = _print_atan2 = _print_exp = _print_log = _print_tanh = _print_Function
+    _print_Abs = _print_Function
+
+    def _print_sign(self, expr):
+        return f"{self.helper}_sign({self._print(expr.args[0])})"
+
+    def _print_Pow(self, expr):
+        base, exponent = expr.args
+        if exponent == sp.Rational(1, 2):
+            return f"{self.macro}_SQRT({self._print(base)})"
+        if exponent.is_Integer and 1 < abs(exponent) <= 4:
+            b = self.parenthesize(base, 100)
+            product = "*".join([b] * abs(int(exponent)))
+            return product if exponent > 0 else f"{self.macro}_R(1.0)/({product})"
+        if exponent == -1:
+            return f"{self.macro}_R(1.0)/{self.parenthesize(base, 100)}"
+        return f"{self.macro}_POW({self._print(base)}, {self._print(exponent)})"
+
+
+class PythonPrinter(PythonCodePrinter):
+    """numpy through names imported at the top of the generated module."""
+    FUNCTIONS = {"sin", "cos", "tan", "arcsin", "arccos", "arctan", "arctan2", "sqrt", "exp",
+                 "log", "tanh", "sign"}
+    RENAME = {"asin": "arcsin", "acos": "arccos", "atan": "arctan", "atan2": "arctan2",
+              "Abs": "absolute"}
+
+    def __init__(self):
+        super().__init__({"strict": False})
+
+    def _print_Symbol(self, expr):
+        return expr.name
+
+    def _print_Float(self, expr):
+        return float_literal(expr)
+
+    def _print_Integer(self, expr):
+        return float_literal(int(expr))
+
+    def _print_Rational(self, expr):
+        return float_literal(expr.p / expr.q)
+
+    def _print_Function(self, expr):
+        name = type(expr).__name__
+        name = self.RENAME.get(name, name)
+        return f"{name}({', '.join(self._print(a) for a in expr.args)})"
+
+    _print_sin = _print_cos = _print_tan = _print_asin = _print_acos = _print_Function
+    _print_atan = _print_atan2 = _print_exp = _print_log = _print_tanh = _print_Function
+    _print_sign = _print_Abs = _print_Function
+
+    def _print_Pow(self, expr):
+        base, exponent = expr.args
+        if exponent == sp.Rational(1, 2):
+            return f"sqrt({self._print(base)})"
+        if exponent == -1:
+            return f"1.0/{self.parenthesize(base, 100)}"
+        return f"{self.parenthesize(base, 100)}**{self._print(exponent)}"
+
+    # numpy names the generated module imports
+    IMPORTS = ("sin", "cos", "tan", "arcsin", "arccos", "arctan", "arctan2", "sqrt", "exp",
+               "log", "tanh", "sign", "absolute")

@@ -1,0 +1,157 @@
+"""Language-neutral function specs and the one CSE that every backend shares.
+
+A :class:`FunctionSpec` says what a generated function is (name, docstring, inputs and
+outputs with shapes, output expressions over the derivation graph).  :func:`lower` turns it
+into a :class:`Program`: the temporaries the outputs need, after one common-subexpression
+elimination, in dependency order and renamed ``t0, t1, ...``.  The C printer, the Python
+printer and the CasADi builder all walk the same Program, so the languages carry the same
+intermediate terms in the same order.
+"""
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+from .symbolic import Graph
+
+
+@dataclass(frozen=True)
+class Argument:
+    name: str
+    shape: tuple[int, ...]
+    doc: str
+    symbols: tuple = ()         # inputs: the symbols, flattened row-major
+    expressions: tuple = ()     # outputs: the expressions, flattened row-major
+
+    @property
+    def size(self) -> int:
+        size = 1
+        for s in self.shape:
+            size *= s
+        return size
+
+
+@dataclass(frozen=True)
+class FunctionSpec:
+    name: str
+    doc: str
+    inputs: tuple[Argument, ...]
+    outputs: tuple[Argument, ...]
+
+
+@dataclass
+class Program:
+    spec: FunctionSpec
+    temporaries: list[tuple[sp.Symbol, sp.Expr]]
+    outputs: list[list[sp.Expr]]                 # one flat list per output argument
+    ops: Counter = field(default_factory=Counter)
+
+
+def lower(spec: FunctionSpec, graph: Graph) -> Program:
+    """Dead-code elimination, one CSE, topological order, renaming."""
+    defs = _needed_definitions(graph, [e for out in spec.outputs for e in out.expressions])
+    def_symbols = list(defs)
+    exprs = [defs[s] for s in def_symbols] + [sp.sympify(e) for out in spec.outputs for e in out.expressions]
+    replacements, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_c", real=True), order="none")
+    assignments = dict(replacements)
+    assignments.update(zip(def_symbols, reduced[:len(def_symbols)]))
+    flat_outputs = reduced[len(def_symbols):]
+    ordered = _topological(assignments, flat_outputs)
+    # Bare aliases (t = u) left by the CSE are substituted away; the others are renamed t0, t1...
+    rename, temporaries = {}, []
+    for old, expr in ordered:
+        expr = sp.sympify(expr).xreplace(rename)
+        if expr.is_Atom:
+            rename[old] = expr
+        else:
+            rename[old] = sp.Symbol(f"t{len(temporaries)}", real=True)
+            temporaries.append((rename[old], expr))
+    flat_outputs = [sp.sympify(e).xreplace(rename) for e in flat_outputs]
+    outputs, start = [], 0
+    for out in spec.outputs:
+        outputs.append(flat_outputs[start:start + out.size])
+        start += out.size
+    program = Program(spec, temporaries, outputs)
+    program.ops = count_ops([e for _, e in temporaries] + flat_outputs)
+    return program
+
+
+def _needed_definitions(graph: Graph, roots) -> dict:
+    """Definitions reachable from the roots, in the graph's (dependency-respecting) order."""
+    needed, stack = set(), [sp.sympify(r) for r in roots]
+    while stack:
+        expr = stack.pop()
+        for atom in _symbols_in(expr):
+            if atom in graph.definitions and atom not in needed:
+                needed.add(atom)
+                stack.append(graph.definitions[atom])
+    return {s: e for s, e in graph.definitions.items() if s in needed}
+
+
+def _symbols_in(expr):
+    """Symbols of an expression in a deterministic order (free_symbols is a set, whose order
+    changes with the hash seed: generated files must not)."""
+    if expr.is_Symbol:
+        return [expr]
+    return [a for a in sp.preorder_traversal(expr) if a.is_Symbol]
+
+
+def _topological(assignments: dict, roots) -> list:
+    """Assignments needed by the roots, each after its dependencies, in first-use order."""
+    done, order = set(), []
+    for root in roots:
+        stack = [(sym, False) for sym in reversed(_symbols_in(sp.sympify(root)))]
+        while stack:
+            sym, expanded = stack.pop()
+            if sym in done or sym not in assignments:
+                continue
+            if expanded:
+                done.add(sym)
+                order.append((sym, assignments[sym]))
+                continue
+            stack.append((sym, True))
+            stack.extend((d, False) for d in reversed(_symbols_in(assignments[sym])) if d not in done)
+    return order
+
+
+# ---- operation counts ----------------------------------------------------------------------
+
+TRIG = (sp.sin, sp.cos, sp.tan, sp.asin, sp.acos, sp.atan, sp.atan2)
+
+
+def count_ops(exprs) -> Counter:
+    """Floating-point operations as printed: an n-term sum is n-1 additions (a subtraction
+    counts as an addition), an n-factor product n-1 multiplications (a factor -1 is free,
+    it turns an addition into a subtraction), x**k for integer k is |k|-1 multiplications
+    (plus a division when k < 0), sqrt and trig functions are counted apart."""
+    ops = Counter()
+    for expr in exprs:
+        for node in sp.preorder_traversal(sp.sympify(expr)):
+            if node.is_Add:
+                ops["add"] += len(node.args) - 1
+            elif node.is_Mul:
+                factors = [a for a in node.args if a not in (-1, sp.S.NegativeOne)]
+                ops["mul"] += max(len(factors) - 1, 0)
+            elif node.is_Pow:
+                _count_pow(node, ops)
+            elif isinstance(node, TRIG):
+                ops["trig"] += 1
+            elif isinstance(node, sp.Function):
+                ops["other"] += 1
+    ops["total"] = ops["add"] + ops["mul"] + ops["div"] + ops["trig"] + ops["sqrt"] + ops["other"]
+    return ops
+
+
+def _count_pow(node, ops):
+    exponent = node.exp
+    if exponent == sp.Rational(1, 2):
+        ops["sqrt"] += 1
+    elif exponent == -1:
+        ops["div"] += 1
+    elif exponent.is_Integer:
+        ops["mul"] += abs(int(exponent)) - 1
+        ops["div"] += int(exponent) < 0
+    else:
+        ops["other"] += 1

@@ -1,0 +1,219 @@
+"""Symbolic building blocks: an expression graph with named intermediates, 3-vector algebra,
+and the robot's parameters as sympy values.
+
+Derivations stay compact because every non-trivial entry of every vector or matrix is bound
+to a fresh symbol as soon as it is computed (common subexpressions are shared by
+construction, as in SymPyBotics).  The expressions of a derivation therefore never grow: they
+are short sums of products of earlier symbols.  :mod:`derive.spec` later keeps what a
+function needs and runs one CSE over it.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import sympy as sp
+
+from .robot import Robot
+
+
+class Graph:
+    """An ordered list of definitions ``symbol = expression`` built during a derivation.
+
+    ``let`` returns a symbol for any expression worth naming, reusing the symbol of an
+    identical expression defined before (hash-consing).
+    """
+
+    def __init__(self, prefix: str = "x"):
+        self.prefix = prefix
+        self.definitions: dict[sp.Symbol, sp.Expr] = {}
+        self._by_expression: dict[sp.Expr, sp.Symbol] = {}
+
+    def let(self, expr) -> sp.Expr:
+        expr = sp.sympify(expr)
+        if _is_trivial(expr):
+            return expr
+        known = self._by_expression.get(expr)
+        if known is not None:
+            return known
+        if expr.could_extract_minus_sign():
+            return -self.let(-expr)
+        symbol = sp.Symbol(f"{self.prefix}{len(self.definitions)}", real=True)
+        self.definitions[symbol] = expr
+        self._by_expression[expr] = symbol
+        return symbol
+
+    def vec(self, entries) -> list:
+        return [self.let(e) for e in entries]
+
+    def mat(self, rows) -> list:
+        return [[self.let(e) for e in row] for row in rows]
+
+    def expand(self, expr) -> sp.Expr:
+        """Substitute every intermediate back (for small test oracles only)."""
+        expr = sp.sympify(expr)
+        for _ in range(len(self.definitions) + 1):
+            names = [s for s in expr.free_symbols if s in self.definitions]
+            if not names:
+                return expr
+            expr = expr.xreplace({s: self.definitions[s] for s in names})
+        raise RuntimeError("cyclic definitions")
+
+
+def _is_trivial(expr: sp.Expr) -> bool:
+    if expr.is_Atom:
+        return True
+    # -x costs nothing once printed inside a sum; naming it would only add a line.
+    return expr.is_Mul and len(expr.args) == 2 and expr.args[0] == -1 and expr.args[1].is_Atom
+
+
+# ---- 3-vector algebra on lists of sympy expressions -------------------------------------
+
+def cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def dot(a, b):
+    return sum((x * y for x, y in zip(a, b)), sp.Integer(0))
+
+
+def add(a, b):
+    return [x + y for x, y in zip(a, b)]
+
+
+def sub(a, b):
+    return [x - y for x, y in zip(a, b)]
+
+
+def scale(k, a):
+    return [k * x for x in a]
+
+
+def matvec(m, v):
+    return [dot(row, v) for row in m]
+
+
+def matTvec(m, v):
+    """m^T v."""
+    return [dot([m[0][j], m[1][j], m[2][j]], v) for j in range(3)]
+
+
+def matmul(a, b):
+    return [[dot(a[i], [b[0][j], b[1][j], b[2][j]]) for j in range(3)] for i in range(3)]
+
+
+def transpose(m):
+    return [[m[j][i] for j in range(3)] for i in range(3)]
+
+
+def skew(v):
+    return [[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]]
+
+
+def matadd(a, b):
+    return [[a[i][j] + b[i][j] for j in range(3)] for i in range(3)]
+
+
+def matsub(a, b):
+    return [[a[i][j] - b[i][j] for j in range(3)] for i in range(3)]
+
+
+# ---- parameters as sympy values -----------------------------------------------------------
+
+def number(x) -> sp.Expr:
+    """A float as an exact sympy number: integers stay integers so that 0 and 1 vanish."""
+    if isinstance(x, sp.Basic):
+        return x
+    x = float(x)
+    if x == int(x) and abs(x) < 2**53:
+        return sp.Integer(int(x))
+    return sp.Float(x, 17)
+
+
+def sin_cos(angle) -> tuple[sp.Expr, sp.Expr]:
+    """sin and cos of a constant angle; numeric values within 1e-12 of 0 or +-1 are snapped
+    (a twist of "pi/2" must give exactly cos = 0 so that whole terms vanish)."""
+    if isinstance(angle, sp.Basic) and not angle.is_Number:
+        return sp.sin(angle), sp.cos(angle)
+    a = float(angle)
+    return _snap(math.sin(a)), _snap(math.cos(a))
+
+
+def _snap(x: float) -> sp.Expr:
+    for exact in (0.0, 1.0, -1.0):
+        if abs(x - exact) < 1e-12:
+            return sp.Integer(int(exact))
+    return sp.Float(x, 17)
+
+
+@dataclass(frozen=True)
+class Body:
+    """Inertial parameters about the link frame's origin, in link-frame axes (linear in the
+    standard parameters, as the identification regressor will need)."""
+    mass: sp.Expr
+    first_moment: tuple      # h = m c
+    inertia: tuple           # 3x3 about the frame origin: I_c + m (c.c 1 - c c^T)
+
+
+@dataclass(frozen=True)
+class Link:
+    a: sp.Expr
+    alpha: sp.Expr
+    d: sp.Expr
+    offset: sp.Expr
+    body: Body
+    viscous: sp.Expr
+    coulomb: sp.Expr
+
+
+@dataclass(frozen=True)
+class Chain:
+    """The robot as sympy values: numbers by default, symbols where a caller wants them."""
+    name: str
+    dh: str
+    gravity: tuple
+    links: tuple
+    base_rotation: tuple     # 3x3, world <- base
+    base_position: tuple
+
+    @property
+    def dof(self) -> int:
+        return len(self.links)
+
+
+def body_from_com(mass, com, inertia_about_com) -> Body:
+    m, c = mass, list(com)
+    cc = dot(c, c)
+    inertia = [[inertia_about_com[i][j] + m * ((cc if i == j else 0) - c[i] * c[j])
+                for j in range(3)] for i in range(3)]
+    return Body(m, tuple(m * x for x in c), tuple(tuple(r) for r in inertia))
+
+
+def add_point_mass(body: Body, mass, position) -> Body:
+    point = body_from_com(mass, position, [[0] * 3 for _ in range(3)])
+    return Body(body.mass + point.mass,
+                tuple(add(body.first_moment, point.first_moment)),
+                tuple(tuple(r) for r in matadd(body.inertia, point.inertia)))
+
+
+def rpy_matrix(rpy) -> list:
+    """R = Rz(psi) Ry(theta) Rx(phi), eq. (4)."""
+    (sr, cr), (sp_, cp), (sy, cy) = (sin_cos(x) for x in rpy)
+    return [[cy * cp, cy * sp_ * sr - sy * cr, cy * sp_ * cr + sy * sr],
+            [sy * cp, sy * sp_ * sr + cy * cr, sy * sp_ * cr - cy * sr],
+            [-sp_, cp * sr, cp * cr]]
+
+
+def chain_from_robot(robot: Robot) -> Chain:
+    links = []
+    for i, j in enumerate(robot.joints):
+        body = body_from_com(number(j.mass), [number(x) for x in j.com],
+                             [[number(x) for x in row] for row in j.inertia])
+        if i == robot.dof - 1 and robot.payload.mass > 0:
+            body = add_point_mass(body, number(robot.payload.mass),
+                                  [number(x) for x in robot.payload.com])
+        links.append(Link(number(j.a), number(j.alpha), number(j.d), number(j.offset), body,
+                          number(j.friction.viscous), number(j.friction.coulomb)))
+    return Chain(robot.name, robot.dh, tuple(number(g) for g in robot.gravity), tuple(links),
+                 tuple(tuple(r) for r in rpy_matrix(robot.base.rpy)),
+                 tuple(number(x) for x in robot.base.position))
