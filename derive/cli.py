@@ -20,7 +20,7 @@ def parser() -> argparse.ArgumentParser:
                    help=f"robot file (YAML). Default: the embedded paper arm ({DEFAULT_ROBOT.name})")
     p.add_argument("--out", type=Path, default=None,
                    help="output folder (default: generated/<name>/ under the current folder)")
-    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     p.add_argument("--version", action="version", version=f"derive {__version__}")
     return p
 

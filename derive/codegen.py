@@ -62,7 +62,8 @@ def function_context(name: str, program: Program, c: CPrinter, py: PythonPrinter
                     "c": c.doprint(sp.sympify(e)), "py": py.doprint(sp.sympify(e))}
                    for arg, exprs in zip(spec.outputs, program.outputs) for k, e in enumerate(exprs)]
     inputs = [{"name": a.name, "size": a.size, "doc": a.doc} for a in spec.inputs]
-    outputs = [{"name": a.name, "size": a.size, "shape": a.shape, "doc": a.doc} for a in spec.outputs]
+    outputs = [{"name": a.name, "size": a.size, "shape": a.shape, "doc": a.doc,
+                "shape_text": _tuple_text([str(d) for d in a.shape])} for a in spec.outputs]
     real = f"{name}_real"
     c_params = [f"const {real} *{a.name}" for a in spec.inputs] + [f"{real} *{a.name}" for a in spec.outputs]
     return {
@@ -73,7 +74,7 @@ def function_context(name: str, program: Program, c: CPrinter, py: PythonPrinter
         "outputs": outputs,
         "c_parameters": ", ".join(c_params),
         "py_parameters": ", ".join(a.name for a in spec.inputs),
-        "py_arrays": "".join(f"{a.name}, " for a in spec.inputs),
+        "py_arrays": _tuple_text([a.name for a in spec.inputs]),
         "py_batch_args": ", ".join(f'("{a.name}", {a.name}, {a.size})' for a in spec.inputs),
         "unused_inputs": [a.name for a in spec.inputs if a.name not in used_arrays],
         "unpack": unpack,
@@ -83,6 +84,11 @@ def function_context(name: str, program: Program, c: CPrinter, py: PythonPrinter
         "uses_sign": any(e.has(sp.sign) for _, e in program.temporaries)
                      or any(sp.sympify(e).has(sp.sign) for out in program.outputs for e in out),
     }
+
+
+def _tuple_text(items) -> str:
+    """Python tuple syntax: (a,) or (a, b)."""
+    return f"({items[0]},)" if len(items) == 1 else f"({', '.join(items)})"
 
 
 def _wrap(text: str, width: int = 88) -> list[str]:
@@ -130,6 +136,7 @@ def write_files(files: dict[str, bytes | str], out_dir: Path) -> None:
         try:
             with os.fdopen(fd, "wb") as handle:
                 handle.write(data)
+            os.chmod(tmp, 0o644)     # mkstemp makes files private; generated code is not
             os.replace(tmp, out_dir / filename)
         except BaseException:
             os.unlink(tmp)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+from . import casadi_model
 from .codegen import render_module
 from .model import model_specs
 from .robot import Robot
@@ -42,4 +43,7 @@ def run(robot: Robot, progress=lambda message: None) -> Result:
     progress("writing code")
     files = render_module(robot.name, "model", f"dynamics and kinematics of {robot.name}",
                           programs, robot.dof, robot.source, robot.source_sha256)
+    progress("building CasADi functions")
+    functions = casadi_model.model_functions(robot.name, programs)
+    files[f"{robot.name}_model.casadi"] = casadi_model.serialize(robot.name, functions)
     return Result(robot, programs, files, timings)

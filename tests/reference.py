@@ -104,7 +104,9 @@ class PinocchioReference:
     # -- dynamics (base frame) ---------------------------------------------------------------
     def mass_matrix(self, q) -> np.ndarray:
         M = pin.crba(self.model, self.data, self._v(q)).copy()
-        return np.triu(M) + np.triu(M, 1).T      # crba fills only the upper triangle
+        # Older Pinocchio fills only the upper triangle (the Python binding of 4.x returns it
+        # full); rebuilding from the upper one is right either way.
+        return np.triu(M) + np.triu(M, 1).T
 
     def coriolis_matrix(self, q, dq) -> np.ndarray:
         """Pinocchio's C(q, dq): C dq = Coriolis/centrifugal torque, Mdot - 2C skew."""

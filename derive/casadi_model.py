@@ -1,0 +1,108 @@
+"""The same model as CasADi SX Functions, built from the lowered Programs (so CasADi sees the
+same expressions as the C and the Python), plus derivatives: Jacobians of forward and inverse
+dynamics and the linearisation (A, B) of the forward dynamics."""
+from __future__ import annotations
+
+import casadi as ca
+import sympy as sp
+
+from .spec import Program
+
+_UNARY = {sp.sin: ca.sin, sp.cos: ca.cos, sp.tan: ca.tan, sp.asin: ca.asin, sp.acos: ca.acos,
+          sp.atan: ca.atan, sp.exp: ca.exp, sp.log: ca.log, sp.tanh: ca.tanh, sp.sign: ca.sign,
+          sp.Abs: ca.fabs}
+
+
+def to_casadi(expr, env: dict):
+    """A sympy expression over symbols bound in env (name -> SX) as an SX expression."""
+    if expr.is_Symbol:
+        return env[expr.name]
+    if expr.is_Number:
+        return float(expr)
+    args = [to_casadi(a, env) for a in expr.args]
+    if expr.is_Add:
+        total = args[0]
+        for a in args[1:]:
+            total = total + a
+        return total
+    if expr.is_Mul:
+        product = args[0]
+        for a in args[1:]:
+            product = product * a
+        return product
+    if expr.is_Pow:
+        base, exponent = args
+        if expr.exp == -1:
+            return 1 / base
+        if expr.exp == sp.Rational(1, 2):
+            return ca.sqrt(base)
+        if expr.exp.is_Integer and expr.exp > 0:
+            result = base
+            for _ in range(int(expr.exp) - 1):
+                result = result * base
+            return result
+        return base ** exponent
+    if isinstance(expr, sp.atan2):
+        return ca.atan2(*args)
+    for kind, function in _UNARY.items():
+        if isinstance(expr, kind):
+            return function(*args)
+    raise TypeError(f"no CasADi translation for {type(expr).__name__}")
+
+
+def casadi_function(name: str, program: Program) -> ca.Function:
+    spec = program.spec
+    inputs = [ca.SX.sym(a.name, a.size) for a in spec.inputs]
+    env = {s.name: inputs[i][k] for i, a in enumerate(spec.inputs) for k, s in enumerate(a.symbols)}
+    for symbol, expr in program.temporaries:
+        env[symbol.name] = to_casadi(expr, env)
+    outputs = []
+    for arg, exprs in zip(spec.outputs, program.outputs):
+        flat = ca.vertcat(*[to_casadi(sp.sympify(e), env) for e in exprs])
+        # row-major flat -> CasADi's column-major matrix
+        outputs.append(flat if len(arg.shape) == 1 else ca.reshape(flat, arg.shape[1], arg.shape[0]).T)
+    return ca.Function(f"{name}_{spec.name}", inputs, outputs,
+                       [a.name for a in spec.inputs], [a.name for a in spec.outputs])
+
+
+def derivative_functions(name: str, fd: ca.Function, inverse: ca.Function) -> list[ca.Function]:
+    n = fd.size1_in(0)
+    q, dq, u = ca.SX.sym("q", n), ca.SX.sym("dq", n), ca.SX.sym("tau", n)
+    ddq = fd(q, dq, u)
+    fd_jac = ca.Function(f"{name}_forward_dynamics_jacobians", [q, dq, u],
+                         [ca.jacobian(ddq, q), ca.jacobian(ddq, dq), ca.jacobian(ddq, u)],
+                         ["q", "dq", "tau"], ["d_ddq_d_q", "d_ddq_d_dq", "d_ddq_d_tau"])
+    acc = ca.SX.sym("ddq", n)
+    tau = inverse(q, dq, acc)
+    id_jac = ca.Function(f"{name}_inverse_dynamics_jacobians", [q, dq, acc],
+                         [ca.jacobian(tau, q), ca.jacobian(tau, dq), ca.jacobian(tau, acc)],
+                         ["q", "dq", "ddq"], ["d_tau_d_q", "d_tau_d_dq", "d_tau_d_ddq"])
+    x = ca.vertcat(q, dq)
+    xdot = ca.vertcat(dq, ddq)
+    linear = ca.Function(f"{name}_linearization", [q, dq, u],
+                         [ca.jacobian(xdot, x), ca.jacobian(xdot, u)],
+                         ["q", "dq", "tau"], ["A", "B"])
+    return [fd_jac, id_jac, linear]
+
+
+def model_functions(name: str, programs: list[Program]) -> list[ca.Function]:
+    functions = {p.spec.name: casadi_function(name, p) for p in programs}
+    extra = derivative_functions(name, functions["forward_dynamics"], functions["inverse_dynamics"])
+    return list(functions.values()) + extra
+
+
+def serialize(name: str, functions: list[ca.Function]) -> str:
+    """The robot name, then the functions (CasADi serialisation, loadable without sympy)."""
+    serializer = ca.StringSerializer()
+    serializer.pack(name)
+    serializer.pack(functions)
+    return serializer.encode()
+
+
+def load(path) -> dict[str, ca.Function]:
+    """Functions saved by `derive` (<name>_model.casadi), keyed by their short name
+    ("mass_matrix", "linearization", ...)."""
+    with open(path) as handle:
+        deserializer = ca.StringDeserializer(handle.read())
+    name = deserializer.unpack()
+    return {f.name()[len(name) + 1:]: f for f in deserializer.unpack()}

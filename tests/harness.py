@@ -1,0 +1,109 @@
+"""Test harness: derive a robot into a folder, import the generated Python by path, compile
+the generated C into a shared library and call it through ctypes."""
+from __future__ import annotations
+
+import ctypes
+import importlib.util
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from derive.codegen import write_files
+from derive.pipeline import Result, run
+from derive.robot import EMBEDDED_ROBOTS, Robot, load_robot
+
+ROOT = Path(__file__).resolve().parent.parent
+TEST_ROBOTS = sorted((ROOT / "tests" / "robots").glob("*.yaml"))
+ALL_ROBOT_FILES = list(EMBEDDED_ROBOTS) + TEST_ROBOTS
+
+STRICT_FLAGS = ["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-Wdouble-promotion",
+                "-Wconversion"]
+
+
+@dataclass
+class Generated:
+    robot: Robot
+    result: Result
+    folder: Path
+
+    @property
+    def name(self) -> str:
+        return self.robot.name
+
+    def path(self, suffix: str) -> Path:
+        return self.folder / f"{self.robot.name}_model{suffix}"
+
+    def python(self):
+        return import_by_path(self.path(".py"), f"{self.robot.name}_model")
+
+    def specs(self) -> dict:
+        return {p.spec.name: p.spec for p in self.result.programs}
+
+
+def generate(robot: Robot, folder: Path) -> Generated:
+    result = run(robot)
+    write_files(result.files, folder)
+    return Generated(robot, result, folder)
+
+
+def generate_file(path: Path, folder: Path) -> Generated:
+    return generate(load_robot(path), folder)
+
+
+def import_by_path(path: Path, module_name: str):
+    spec = importlib.util.spec_from_file_location(module_name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def compile_shared(sources: list[Path], output: Path, flags=(), cc: str = "gcc") -> Path:
+    command = [cc, *STRICT_FLAGS, "-O2", "-shared", "-fPIC", *flags,
+               *map(str, sources), "-o", str(output), "-lm"]
+    completed = subprocess.run(command, capture_output=True, text=True)
+    if completed.returncode != 0:
+        raise AssertionError(f"{' '.join(command)}\n{completed.stderr}")
+    return output
+
+
+class CModel:
+    """The generated C of one robot loaded through ctypes; functions return numpy arrays
+    shaped like the generated Python's."""
+
+    def __init__(self, generated: Generated, single: bool = False, flags=()):
+        self.generated, self.single = generated, single
+        self.real = ctypes.c_float if single else ctypes.c_double
+        self.dtype = np.float32 if single else np.float64
+        define = [f"-D{generated.name.upper()}_USE_FLOAT"] if single else []
+        suffix = "float" if single else "double"
+        library = generated.folder / f"lib{generated.name}_model_{suffix}.so"
+        compile_shared([generated.path(".c")], library, [*define, *flags])
+        self.library = ctypes.CDLL(str(library))
+        self.specs = generated.specs()
+
+    def __getattr__(self, function_name):
+        spec = self.specs.get(function_name)
+        if spec is None:
+            raise AttributeError(function_name)
+        c_function = getattr(self.library, f"{self.generated.name}_{function_name}")
+        c_function.restype = None
+
+        def call(*args):
+            buffers = [np.ascontiguousarray(a, dtype=self.dtype).reshape(-1) for a in args]
+            for arg, buffer in zip(spec.inputs, buffers):
+                assert buffer.size == arg.size, f"{arg.name}: expected {arg.size} values"
+            outputs = [np.full(o.size, np.nan, dtype=self.dtype) for o in spec.outputs]
+            pointer = ctypes.POINTER(self.real)
+            c_function(*[b.ctypes.data_as(pointer) for b in buffers + outputs])
+            result = [o.reshape(s.shape).astype(np.float64) for o, s in zip(outputs, spec.outputs)]
+            return result[0] if len(result) == 1 else result
+        return call
+
+
+def relative_error(actual, expected) -> float:
+    """Norm-wise relative error max|a - e| / max|e| (absolute where e is all zero)."""
+    actual, expected = np.asarray(actual, float), np.asarray(expected, float)
+    scale = max(float(np.max(np.abs(expected))), 1e-12)
+    return float(np.max(np.abs(actual - expected)) / scale)
