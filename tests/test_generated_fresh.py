@@ -1,0 +1,37 @@
+"""The checked-in generated/ tree is what `derive` produces today, byte for byte."""
+import difflib
+
+import pytest
+
+from derive.pipeline import run
+from derive.robot import EMBEDDED_ROBOTS, load_robot
+from harness import ROOT
+
+
+def readable_diff(name, expected: bytes, actual: bytes, limit=40) -> str:
+    try:
+        lines = list(difflib.unified_diff(actual.decode().splitlines(), expected.decode().splitlines(),
+                                          f"generated/{name} (checked in)", f"{name} (derive now)",
+                                          lineterm=""))
+    except UnicodeDecodeError:
+        return f"{name}: binary content differs"
+    more = f"\n... {len(lines) - limit} more diff lines" if len(lines) > limit else ""
+    return "\n".join(lines[:limit]) + more
+
+
+@pytest.mark.parametrize("path", EMBEDDED_ROBOTS, ids=[p.stem for p in EMBEDDED_ROBOTS])
+def test_checked_in_code_is_fresh(path):
+    robot = load_robot(path)
+    folder = ROOT / "generated" / robot.name
+    fresh = {name: (c.encode() if isinstance(c, str) else c) for name, c in run(robot).files.items()}
+    checked_in = {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()} if folder.is_dir() else {}
+    problems = [f"missing from generated/{robot.name}: {n}" for n in sorted(fresh.keys() - checked_in.keys())]
+    problems += [f"stale extra file generated/{robot.name}/{n}" for n in sorted(checked_in.keys() - fresh.keys())]
+    problems += [readable_diff(f"{robot.name}/{n}", fresh[n], checked_in[n])
+                 for n in sorted(fresh.keys() & checked_in.keys()) if fresh[n] != checked_in[n]]
+    assert not problems, ("generated/ is stale; run `derive` to refresh it.\n" + "\n".join(problems))
+
+
+def test_derive_is_deterministic():
+    robot = load_robot(EMBEDDED_ROBOTS[0])
+    assert run(robot).files == run(robot).files
