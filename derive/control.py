@@ -1,0 +1,117 @@
+"""Control laws as data: parameters with defaults, a state with its reset values, the torque
+and the next state, all as sympy expressions.
+
+A law (see :mod:`derive.laws`) only states its own maths.  :func:`wrap_law` adds what every
+controller shares, so that no law can forget it:
+
+* parameters ``dt`` (sample time, s) and ``tau_max`` (per joint, N m, from the robot file);
+* actuator saturation: the law's raw torque is clipped to +-tau_max, and the law's state
+  update sees the *saturated* torque (``ControlSymbols.tau_sat``), so observers and adaptive
+  laws are fed what was really applied (anti-windup);
+* the non-finite fallback: if any measurement or reference is NaN or infinite, the step
+  outputs the previous applied torque, leaves every state unchanged and counts a fault.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+
+class IsFinite(sp.Function):
+    """isfinite(x) as a sympy function (printed as C99 isfinite / numpy isfinite)."""
+    nargs = 1
+    is_real = False
+
+
+@dataclass(frozen=True)
+class Field:
+    name: str
+    shape: tuple[int, ...]
+    doc: str
+    default: tuple = ()       # parameters: numbers, flattened row-major
+    reset: tuple = ()         # state: reset expressions (of parameters, q, dq), flattened
+
+    @property
+    def size(self) -> int:
+        size = 1
+        for s in self.shape:
+            size *= s
+        return size
+
+
+def field_symbols(prefix: str, f: Field) -> list[sp.Symbol]:
+    return [sp.Symbol(f"{prefix}_{f.name}_{k}", real=True) for k in range(f.size)]
+
+
+class ControlSymbols:
+    """The symbols a law is written in: measurements, references, time, applied torque."""
+
+    def __init__(self, n: int):
+        self.n = n
+        vec = lambda name: [sp.Symbol(f"{name}{i}", real=True) for i in range(n)]  # noqa: E731
+        self.t = sp.Symbol("t", real=True)
+        self.q, self.dq = vec("q"), vec("dq")
+        self.qr, self.dqr, self.ddqr = vec("qr"), vec("dqr"), vec("ddqr")
+        self.tau_sat = vec("tau_sat")
+
+
+@dataclass
+class ControlLaw:
+    """One controller.  ``params`` and ``state`` are declared first; ``param(name)`` and
+    ``state_of(name)`` give their symbols (flattened row-major) to write the maths with.
+    Diagnostics (the sliding variable, the gain in force, a switch time...) are state fields
+    too: written each step, readable by the caller, never read back by the law."""
+    name: str                  # a C identifier, e.g. "bfasmc_nn"
+    title: str                 # e.g. "BFASMC-NN (Chen et al. 2026)"
+    doc: str
+    n: int
+    params: list[Field] = field(default_factory=list)
+    state: list[Field] = field(default_factory=list)
+    tau: list = field(default_factory=list)                 # raw torque, n expressions
+    next_state: dict = field(default_factory=dict)          # field name -> expressions
+
+    def param(self, name: str) -> list[sp.Symbol]:
+        return field_symbols("p", self._field(self.params, name))
+
+    def state_of(self, name: str) -> list[sp.Symbol]:
+        return field_symbols("s", self._field(self.state, name))
+
+    @staticmethod
+    def _field(fields, name):
+        for f in fields:
+            if f.name == name:
+                return f
+        raise KeyError(name)
+
+
+def clip(x, low, high):
+    return sp.Min(sp.Max(x, low), high)
+
+
+def wrap_law(law: ControlLaw, sym: ControlSymbols, torque_limits, default_dt: float) -> ControlLaw:
+    """The law with the shared parameters, saturation and the non-finite fallback."""
+    n = law.n
+    common_params = [Field("dt", (), "sample time [s]", (default_dt,)),
+                     Field("tau_max", (n,), "actuator torque limits [N m]", tuple(torque_limits))]
+    common_state = [Field("tau_prev", (n,), "torque applied at the previous step [N m]", reset=(0,) * n),
+                    Field("faults", (), "steps with a non-finite input (held the previous torque)",
+                          reset=(0,))]
+    wrapped = ControlLaw(law.name, law.title, law.doc, n, law.params + common_params,
+                         law.state + common_state)
+    tau_max = wrapped.param("tau_max")
+    saturated = [clip(tau, -limit, limit) for tau, limit in zip(law.tau, tau_max)]
+    inputs = sym.q + sym.dq + sym.qr + sym.dqr + sym.ddqr + [sym.t]
+    finite = sp.And(*[IsFinite(x) for x in inputs])
+    previous = wrapped.state_of("tau_prev")
+    applied = [sp.Piecewise((s, finite), (p, True)) for s, p in zip(saturated, previous)]
+    substitute = dict(zip(sym.tau_sat, saturated))
+    for f in law.state:
+        new = [sp.sympify(e).xreplace(substitute) for e in law.next_state[f.name]]
+        old = law.state_of(f.name)
+        wrapped.next_state[f.name] = [sp.Piecewise((e, finite), (o, True)) for e, o in zip(new, old)]
+    wrapped.next_state["tau_prev"] = applied
+    faults = wrapped.state_of("faults")[0]
+    wrapped.next_state["faults"] = [sp.Piecewise((faults, finite), (faults + 1, True))]
+    wrapped.tau = applied
+    return wrapped
