@@ -13,13 +13,38 @@ _UNARY = {sp.sin: ca.sin, sp.cos: ca.cos, sp.tan: ca.tan, sp.asin: ca.asin, sp.a
           sp.Abs: ca.fabs}
 
 
+_NARY = {sp.Min: ca.fmin, sp.Max: ca.fmax, sp.And: ca.logic_and, sp.Or: ca.logic_or}
+_RELATIONAL = {sp.StrictGreaterThan: lambda a, b: a > b, sp.StrictLessThan: lambda a, b: a < b,
+               sp.GreaterThan: lambda a, b: a >= b, sp.LessThan: lambda a, b: a <= b,
+               sp.Equality: lambda a, b: a == b, sp.Unequality: lambda a, b: a != b}
+
+
 def to_casadi(expr, env: dict):
     """A sympy expression over symbols bound in env (name -> SX) as an SX expression."""
     if expr.is_Symbol:
         return env[expr.name]
     if expr.is_Number:
         return float(expr)
+    if expr in (sp.true, sp.false):
+        return 1.0 if expr == sp.true else 0.0
+    if isinstance(expr, sp.Piecewise):
+        *cases, (last, _) = expr.args
+        result = to_casadi(last, env)
+        for value, condition in reversed(cases):
+            result = ca.if_else(to_casadi(condition, env), to_casadi(value, env), result)
+        return result
     args = [to_casadi(a, env) for a in expr.args]
+    if type(expr).__name__ == "IsFinite":     # x == x rules out NaN, |x| < inf rules out inf
+        return ca.logic_and(args[0] == args[0], ca.fabs(args[0]) < float("inf"))
+    for kind, combine in _NARY.items():
+        if isinstance(expr, kind):
+            result = args[0]
+            for a in args[1:]:
+                result = combine(result, a)
+            return result
+    for kind, compare in _RELATIONAL.items():
+        if isinstance(expr, kind):
+            return compare(*args)
     if expr.is_Add:
         total = args[0]
         for a in args[1:]:
@@ -42,6 +67,8 @@ def to_casadi(expr, env: dict):
                 result = result * base
             return result
         return base ** exponent
+    if isinstance(expr, sp.Not):
+        return ca.logic_not(args[0])
     if isinstance(expr, sp.atan2):
         return ca.atan2(*args)
     for kind, function in _UNARY.items():

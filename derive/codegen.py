@@ -41,54 +41,136 @@ def preamble(robot_file: str, sha256: str, what: str) -> list[str]:
             "Do not edit: run `derive` on the robot file to regenerate."]
 
 
-def _index(shape, k) -> str:
-    if len(shape) == 1:
-        return str(k)
-    return f"{k // shape[1]}, {k % shape[1]}"
+def _unravel(k: int, shape) -> list[int]:
+    index = []
+    for dim in reversed(shape):
+        index.append(k % dim)
+        k //= dim
+    return index[::-1]
+
+
+def c_access(arg, field, k) -> str:
+    if field is None:
+        return arg.name if arg.shape == () else f"{arg.name}[{k}]"
+    return f"{arg.name}->{field.name}" + "".join(f"[{i}]" for i in _unravel(k, field.shape))
+
+
+def c_declaration(real: str, arg, in_place: bool, is_input: bool) -> str:
+    if arg.fields:
+        return f"{'' if in_place or not is_input else 'const '}{arg.struct} *{arg.name}"
+    if arg.shape == ():
+        return f"{real} {arg.name}"
+    return f"{'const ' if is_input and not in_place else ''}{real} *{arg.name}"
+
+
+def _free_names(program: Program) -> set[str]:
+    names = set()
+    for expr in [e for _, e in program.temporaries] + [e for out in program.outputs for e in out]:
+        names |= {s.name for s in sp.sympify(expr).free_symbols}
+    return names
+
+
+def _py_unpack(arg, used: set[str]) -> list[str]:
+    """Lines binding the used input elements to plain Python floats (fast scalar maths)."""
+    lines = []
+    if not arg.fields:
+        names = [s.name if s.name in used else "_" for s in arg.symbols]
+        if arg.shape == ():
+            return [f"{names[0]} = float({arg.name})"] if names[0] != "_" else []
+        if any(n != "_" for n in names):
+            lines.append(f"{', '.join(names)}{',' if len(names) == 1 else ''} = _floats({arg.name!r}, {arg.name}, {arg.size})")
+        return lines
+    for f in arg.fields:
+        names = [s.name if s.name in used else "_" for s in f.symbols]
+        if all(n == "_" for n in names):
+            continue
+        value = f'{arg.name}["{f.name}"]'
+        if f.shape == ():
+            lines.append(f"{names[0]} = float({value})")
+        else:
+            lines.append(f"{', '.join(names)}{',' if len(names) == 1 else ''} = _floats({(arg.name + '.' + f.name)!r}, {value}, {f.size})")
+    return lines
+
+
+def _nested(values: list[str], shape) -> str:
+    if len(shape) <= 1:
+        return f"[{', '.join(values)}]"
+    step = len(values) // shape[0]
+    return "[" + ", ".join(_nested(values[i * step:(i + 1) * step], shape[1:]) for i in range(shape[0])) + "]"
+
+
+def _py_value(arg, printed: list[str]) -> str:
+    if arg.fields:
+        items, start = [], 0
+        for f in arg.fields:
+            chunk = printed[start:start + f.size]
+            start += f.size
+            value = chunk[0] if f.shape == () else f"np.array({_nested(chunk, f.shape)})"
+            items.append(f'"{f.name}": {value}')
+        return "{" + ", ".join(items) + "}"
+    if arg.shape == ():
+        return printed[0]
+    return f"np.array({_nested(printed, arg.shape)})"
 
 
 def function_context(name: str, program: Program, c: CPrinter, py: PythonPrinter) -> dict:
     spec = program.spec
-    used = set()
-    for _, e in program.temporaries:
-        used |= {s.name for s in e.free_symbols}
-    for out in program.outputs:
-        for e in out:
-            used |= {s.name for s in sp.sympify(e).free_symbols}
-    unpack = [{"symbol": s.name, "array": arg.name, "index": k}
-              for arg in spec.inputs for k, s in enumerate(arg.symbols) if s.name in used]
-    used_arrays = {u["array"] for u in unpack}
-    assignments = [{"array": arg.name, "flat_index": k, "index": _index(arg.shape, k),
-                    "c": c.doprint(sp.sympify(e)), "py": py.doprint(sp.sympify(e))}
-                   for arg, exprs in zip(spec.outputs, program.outputs) for k, e in enumerate(exprs)]
-    inputs = [{"name": a.name, "size": a.size, "doc": a.doc} for a in spec.inputs]
-    outputs = [{"name": a.name, "size": a.size, "shape": a.shape, "doc": a.doc,
-                "shape_text": _tuple_text([str(d) for d in a.shape])} for a in spec.outputs]
+    used = _free_names(program)
     real = f"{name}_real"
-    c_params = [f"const {real} *{a.name}" for a in spec.inputs] + [f"{real} *{a.name}" for a in spec.outputs]
+    output_names = {a.name for a in spec.outputs}
+    input_names = {a.name for a in spec.inputs}
+    unpack = [{"symbol": s.name, "access": c_access(arg, f, k)}
+              for arg in spec.inputs
+              for (f, k), s in zip(arg.elements(), arg.symbols) if s.name in used]
+    used_inputs = {arg.name for arg in spec.inputs if any(s.name in used for s in arg.symbols)}
+    assignments = []
+    for arg, exprs in zip(spec.outputs, program.outputs):
+        for (f, k), e in zip(arg.elements(), exprs):
+            assignments.append({"access": c_access(arg, f, k), "c": c.doprint(sp.sympify(e))})
+    c_params = [c_declaration(real, a, a.name in output_names, True) for a in spec.inputs]
+    c_params += [c_declaration(real, a, False, False) for a in spec.outputs if a.name not in input_names]
+    py_outputs = [_py_value(arg, [py.doprint(sp.sympify(e)) for e in exprs])
+                  for arg, exprs in zip(spec.outputs, program.outputs)]
+    batchable = all(not a.fields and a.shape != () for a in spec.inputs) and bool(spec.inputs)
     return {
         "name": spec.name,
         "symbol": f"{name}_{spec.name}",
         "doc_lines": _wrap(spec.doc),
-        "inputs": inputs,
-        "outputs": outputs,
-        "c_parameters": ", ".join(c_params),
+        "inputs": [_describe(a) for a in spec.inputs],
+        "outputs": [_describe(a) for a in spec.outputs],
+        "c_parameters": ", ".join(c_params) or "void",
         "py_parameters": ", ".join(a.name for a in spec.inputs),
-        "py_arrays": _tuple_text([a.name for a in spec.inputs]),
-        "py_batch_args": ", ".join(f'("{a.name}", {a.name}, {a.size})' for a in spec.inputs),
-        "unused_inputs": [a.name for a in spec.inputs if a.name not in used_arrays],
+        "py_unpack": [line for a in spec.inputs for line in _py_unpack(a, used)],
+        "py_return": ", ".join(py_outputs),
+        "batchable": batchable,
+        "py_batch_test": " or ".join(f"np.ndim({a.name}) > 1" for a in spec.inputs),
+        "unused_inputs": [a.name for a in spec.inputs if a.name not in used_inputs
+                          and a.name not in output_names],
         "unpack": unpack,
         "temporaries": [{"symbol": s.name, "c": c.doprint(e), "py": py.doprint(e)}
                         for s, e in program.temporaries],
         "assignments": assignments,
-        "uses_sign": any(e.has(sp.sign) for _, e in program.temporaries)
-                     or any(sp.sympify(e).has(sp.sign) for out in program.outputs for e in out),
     }
 
 
-def _tuple_text(items) -> str:
-    """Python tuple syntax: (a,) or (a, b)."""
-    return f"({items[0]},)" if len(items) == 1 else f"({', '.join(items)})"
+def _describe(arg) -> dict:
+    shape = "scalar" if arg.shape == () and not arg.fields else (
+        f"struct {arg.struct}" if arg.fields else "x".join(map(str, arg.shape)))
+    return {"name": arg.name, "size": arg.size, "doc": arg.doc, "shape": shape,
+            "py_shape": "dict" if arg.fields else ("float" if arg.shape == () else f"array {arg.shape}")}
+
+
+def struct_definitions(name: str, programs: list[Program]) -> list[dict]:
+    """C structs of the struct arguments, once each, in first-use order."""
+    seen, structs = set(), []
+    for program in programs:
+        for arg in program.spec.inputs + program.spec.outputs:
+            if arg.fields and arg.struct not in seen:
+                seen.add(arg.struct)
+                structs.append({"type": arg.struct, "doc": arg.doc, "fields": [
+                    {"declaration": f"{name}_real {f.name}" + "".join(f"[{d}]" for d in f.shape),
+                     "doc": f.doc} for f in arg.fields]})
+    return structs
 
 
 def _wrap(text: str, width: int = 88) -> list[str]:
@@ -102,21 +184,27 @@ def _wrap(text: str, width: int = 88) -> list[str]:
     return lines + ([line] if line else [])
 
 
+def _uses(programs: list[Program], kind) -> bool:
+    return any(sp.sympify(e).has(kind) for p in programs
+               for e in [x for _, x in p.temporaries] + [x for out in p.outputs for x in out])
+
+
 def render_module(name: str, module: str, module_doc: str, programs: list[Program],
-                  dof: int, robot_file: str, sha256: str) -> dict[str, str]:
+                  dof: int, robot_file: str, sha256: str, extra_header: str = "") -> dict[str, str]:
     """Files of one generated module (e.g. "model"): <name>_<module>.{h,c,py}."""
     c, py = CPrinter(name), PythonPrinter()
     functions = [function_context(name, p, c, py) for p in programs]
     NAME = name.upper()
     base = f"{name}_{module}"
-    sizes = [{"macro": f"{NAME}_{f['name'].upper()}_{o['name'].upper()}_SIZE", "value": o["size"]}
-             for f in functions for o in f["outputs"]]
+    sizes = [{"macro": f"{NAME}_{p.spec.name.upper()}_{a.name.upper()}_SIZE", "value": a.size}
+             for p in programs for a in p.spec.outputs if not a.fields and a.shape != ()]
     context = {
         "name": name, "NAME": NAME, "dof": dof, "functions": functions, "sizes": sizes,
+        "structs": struct_definitions(name, programs), "extra_header": extra_header,
         "guard": f"{base.upper()}_H", "header": f"{base}.h", "module_doc": module_doc,
-        "uses_sign": any(f["uses_sign"] for f in functions),
-        "math_functions": sorted({(m, m.lower()) for m in CPrinter.FUNCTIONS.values()} | {("POW", "pow")}),
-        "numpy_imports": PythonPrinter.IMPORTS,
+        "uses_sign": _uses(programs, sp.sign),
+        "math_functions": sorted({(m, m.lower()) for m in CPrinter.FUNCTIONS.values()}
+                                 | {("POW", "pow"), ("FMIN", "fmin"), ("FMAX", "fmax")}),
     }
     env = environment()
     files = {}

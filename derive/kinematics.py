@@ -94,7 +94,7 @@ def planar_2r_inverse_kinematics(chain: Chain, x, y):
     D = (x**2 + y**2 - l1**2 - l2**2) / (2 * l1 * l2)
     solutions = []
     for sign in (1, -1):
-        q2 = sign * sp.acos(D)
+        q2 = sign * sp.acos(sp.Min(sp.Max(D, -1), 1))   # clipped: defined even out of reach
         q1 = sp.atan2(y, x) - sp.atan2(l2 * sp.sin(q2), l1 + l2 * sp.cos(q2))
         solutions.append((q1, q2))
     return solutions[0], solutions[1], 1 - D**2

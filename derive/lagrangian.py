@@ -46,18 +46,18 @@ def energies(chain: Chain, q, dq) -> tuple[sp.Expr, sp.Expr]:
     gravity = T[:3, :3] * sp.Matrix(chain.gravity)
     kinetic = potential = sp.Integer(0)
     for link, qi in zip(chain.links, q):
-        T = T * dh_transform(chain.dh, link, qi)
+        T = sp.expand(T * dh_transform(chain.dh, link, qi))   # expanded: keeps terms few
         R, p = T[:3, :3], T[:3, 3]
         body = link.body
         m, h, I_origin = body.mass, sp.Matrix(body.first_moment), sp.Matrix(body.inertia)
         c = h / m if m != 0 else sp.zeros(3, 1)
         I_com = I_origin - m * ((c.T * c)[0] * sp.eye(3) - c * c.T)   # parallel-axis theorem
         p_com = p + R * c
-        v = p_com.jacobian(q) * dq
+        v = sp.expand(p_com.jacobian(q) * dq)
         R_dot = sum((R.diff(qk) * dqk for qk, dqk in zip(q, dq)), sp.zeros(3, 3))
         W = R_dot * R.T                                               # skew(w) = dR/dt R^T
-        w = sp.Matrix([W[2, 1], W[0, 2], W[1, 0]])
-        kinetic += (m * (v.T * v)[0] + (w.T * R * I_com * R.T * w)[0]) / 2
+        w = sp.expand(sp.Matrix([W[2, 1], W[0, 2], W[1, 0]]))
+        kinetic += sp.expand((m * (v.T * v)[0] + (w.T * R * I_com * R.T * w)[0]) / 2)
         potential -= m * (gravity.T * p_com)[0]
     return kinetic, potential
 

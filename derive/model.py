@@ -59,7 +59,8 @@ def _inverse_kinematics_spec(chain: Chain) -> FunctionSpec:
         "inverse_kinematics",
         "Analytic inverse kinematics of the planar 2R arm for a tip at (x, y) in the base plane. "
         "out = [q1_up, q2_up, q1_down, q2_down, reach]; elbow up is q2 >= 0. reach = 1 - cos(q2)^2 "
-        "is negative when the target is unreachable, and then the angles are NaN.",
+        "is negative when the target is unreachable; the angles are then those of the nearest "
+        "stretched or folded pose (cos q2 clipped to [-1, 1]).",
         (Argument("target", (2,), "tip position (x, y) in the base frame [m]", (x, y)),),
         (Argument("out", (5,), "both elbow solutions [rad] and the reach measure",
                   expressions=(*up, *down, reach)),))

@@ -56,6 +56,22 @@ class CPrinter(C99CodePrinter):
     def _print_sign(self, expr):
         return f"{self.helper}_sign({self._print(expr.args[0])})"
 
+    def _print_Min(self, expr):
+        return _nest(f"{self.macro}_FMIN", [self._print(a) for a in expr.args])
+
+    def _print_Max(self, expr):
+        return _nest(f"{self.macro}_FMAX", [self._print(a) for a in expr.args])
+
+    def _print_Piecewise(self, expr):
+        *cases, (last, _) = expr.args
+        text = self._print(last)
+        for value, condition in reversed(cases):
+            text = f"(({self._print(condition)}) ? {self._print(value)} : {text})"
+        return text
+
+    def _print_IsFinite(self, expr):
+        return f"isfinite({self._print(expr.args[0])})"
+
     def _print_Pow(self, expr):
         base, exponent = expr.args
         if exponent == sp.Rational(1, 2):
@@ -70,11 +86,10 @@ class CPrinter(C99CodePrinter):
 
 
 class PythonPrinter(PythonCodePrinter):
-    """numpy through names imported at the top of the generated module."""
-    FUNCTIONS = {"sin", "cos", "tan", "arcsin", "arccos", "arctan", "arctan2", "sqrt", "exp",
-                 "log", "tanh", "sign"}
-    RENAME = {"asin": "arcsin", "acos": "arccos", "atan": "arctan", "atan2": "arctan2",
-              "Abs": "absolute"}
+    """Scalar maths on plain floats through the math module (several times faster per call
+    than numpy ufuncs on scalars); sign, fmin and fmax through helpers of the generated module
+    that behave as the C (sign(0) = 0, fmin/fmax ignore a NaN)."""
+    RENAME = {"Abs": "abs", "sign": "_sign", "IsFinite": "isfinite"}
 
     def __init__(self):
         super().__init__({"strict": False})
@@ -108,6 +123,28 @@ class PythonPrinter(PythonCodePrinter):
             return f"1.0/{self.parenthesize(base, 100)}"
         return f"{self.parenthesize(base, 100)}**{self._print(exponent)}"
 
-    # numpy names the generated module imports
-    IMPORTS = ("sin", "cos", "tan", "arcsin", "arccos", "arctan", "arctan2", "sqrt", "exp",
-               "log", "tanh", "sign", "absolute")
+    def _print_Min(self, expr):
+        return _nest("_fmin", [self._print(a) for a in expr.args])
+
+    def _print_Max(self, expr):
+        return _nest("_fmax", [self._print(a) for a in expr.args])
+
+    def _print_Piecewise(self, expr):
+        *cases, (last, _) = expr.args
+        text = self._print(last)
+        for value, condition in reversed(cases):
+            text = f"({self._print(value)} if {self._print(condition)} else {text})"
+        return text
+
+    def _print_BooleanTrue(self, expr):
+        return "True"
+
+    def _print_BooleanFalse(self, expr):
+        return "False"
+
+
+def _nest(function: str, args: list[str]) -> str:
+    text = args[-1]
+    for a in reversed(args[:-1]):
+        text = f"{function}({a}, {text})"
+    return text

@@ -19,18 +19,31 @@ from .symbolic import Graph
 
 @dataclass(frozen=True)
 class Argument:
+    """An input or output: a scalar (shape ()), an array (row-major), or a struct whose
+    ``fields`` are Arguments themselves (``struct`` names its C type).  An output with the
+    name of an input is the same object updated in place (a controller's state)."""
     name: str
     shape: tuple[int, ...]
     doc: str
     symbols: tuple = ()         # inputs: the symbols, flattened row-major
     expressions: tuple = ()     # outputs: the expressions, flattened row-major
+    fields: tuple = ()          # struct members (Arguments)
+    struct: str = ""            # struct type name without the robot prefix
 
     @property
     def size(self) -> int:
+        if self.fields:
+            return sum(f.size for f in self.fields)
         size = 1
         for s in self.shape:
             size *= s
         return size
+
+    def elements(self):
+        """(field or None, index within it) for each flat element."""
+        if not self.fields:
+            return [(None, k) for k in range(self.size)]
+        return [(f, k) for f in self.fields for k in range(f.size)]
 
 
 @dataclass(frozen=True)

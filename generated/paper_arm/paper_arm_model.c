@@ -18,6 +18,8 @@
 #define PAPER_ARM_COS cosf
 #define PAPER_ARM_EXP expf
 #define PAPER_ARM_FABS fabsf
+#define PAPER_ARM_FMAX fmaxf
+#define PAPER_ARM_FMIN fminf
 #define PAPER_ARM_LOG logf
 #define PAPER_ARM_POW powf
 #define PAPER_ARM_SIN sinf
@@ -33,6 +35,8 @@
 #define PAPER_ARM_COS cos
 #define PAPER_ARM_EXP exp
 #define PAPER_ARM_FABS fabs
+#define PAPER_ARM_FMAX fmax
+#define PAPER_ARM_FMIN fmin
 #define PAPER_ARM_LOG log
 #define PAPER_ARM_POW pow
 #define PAPER_ARM_SIN sin
@@ -280,16 +284,14 @@ void paper_arm_inverse_kinematics(const paper_arm_real *target, paper_arm_real *
     const paper_arm_real target0 = target[0];
     const paper_arm_real target1 = target[1];
     const paper_arm_real t0 = PAPER_ARM_ATAN2(target1, target0);
-    const paper_arm_real t1 = target0*target0;
-    const paper_arm_real t2 = target1*target1;
-    const paper_arm_real t3 = PAPER_ARM_R(11.061946902654867)*t1 + PAPER_ARM_R(11.061946902654867)*t2 + PAPER_ARM_R(-1.9111615044247787);
-    const paper_arm_real t4 = PAPER_ARM_R(1.0) - t3*t3;
-    const paper_arm_real t5 = PAPER_ARM_R(0.4)*PAPER_ARM_SQRT(t4);
-    const paper_arm_real t6 = PAPER_ARM_R(4.424778761061947)*t1 + PAPER_ARM_R(4.424778761061947)*t2 + PAPER_ARM_R(-0.6514646017699116);
-    const paper_arm_real t7 = PAPER_ARM_ACOS(t3);
-    out[0] = t0 - PAPER_ARM_ATAN2(t5, t6);
-    out[1] = t7;
-    out[2] = t0 - PAPER_ARM_ATAN2(-t5, t6);
-    out[3] = -t7;
-    out[4] = t4;
+    const paper_arm_real t1 = PAPER_ARM_R(11.061946902654867)*target0*target0 + PAPER_ARM_R(11.061946902654867)*target1*target1 + PAPER_ARM_R(-1.9111615044247787);
+    const paper_arm_real t2 = PAPER_ARM_FMIN(PAPER_ARM_R(1.0), PAPER_ARM_FMAX(PAPER_ARM_R(-1.0), t1));
+    const paper_arm_real t3 = PAPER_ARM_R(0.4)*PAPER_ARM_SQRT(PAPER_ARM_R(1.0) - t2*t2);
+    const paper_arm_real t4 = PAPER_ARM_R(0.4)*t2 + PAPER_ARM_R(0.113);
+    const paper_arm_real t5 = PAPER_ARM_ACOS(t2);
+    out[0] = t0 - PAPER_ARM_ATAN2(t3, t4);
+    out[1] = t5;
+    out[2] = t0 - PAPER_ARM_ATAN2(-t3, t4);
+    out[3] = -t5;
+    out[4] = PAPER_ARM_R(1.0) - t1*t1;
 }

@@ -12,10 +12,13 @@ extern "C" {
 #endif
 
 /* Compile with -DPAPER_ARM_USE_FLOAT for single precision. */
+#ifndef PAPER_ARM_REAL_DEFINED
+#define PAPER_ARM_REAL_DEFINED
 #ifdef PAPER_ARM_USE_FLOAT
 typedef float paper_arm_real;
 #else
 typedef double paper_arm_real;
+#endif
 #endif
 
 #define PAPER_ARM_DOF 2
@@ -30,64 +33,65 @@ typedef double paper_arm_real;
 #define PAPER_ARM_INVERSE_KINEMATICS_OUT_SIZE 5
 
 /* paper_arm_mass_matrix: Joint-space mass matrix M(q), symmetric positive definite.
- *   q [2]: joint angles [rad]
- *   out [4] (written): M(q) [kg m^2], row-major
+ *   q (2): joint angles [rad]
+ *   out (2x2, written): M(q) [kg m^2], row-major
  */
 void paper_arm_mass_matrix(const paper_arm_real *q, paper_arm_real *out);
 
 /* paper_arm_coriolis_matrix: Coriolis matrix C(q, dq) in the Christoffel form (dM/dt - 2C is skew-symmetric).
- *   q [2]: joint angles [rad]
- *   dq [2]: joint velocities [rad/s]
- *   out [4] (written): C(q, dq) [kg m^2/s], row-major
+ *   q (2): joint angles [rad]
+ *   dq (2): joint velocities [rad/s]
+ *   out (2x2, written): C(q, dq) [kg m^2/s], row-major
  */
 void paper_arm_coriolis_matrix(const paper_arm_real *q, const paper_arm_real *dq, paper_arm_real *out);
 
 /* paper_arm_gravity_torque: Gravity torque G(q) = dV/dq.
- *   q [2]: joint angles [rad]
- *   out [2] (written): G(q) [N m]
+ *   q (2): joint angles [rad]
+ *   out (2, written): G(q) [N m]
  */
 void paper_arm_gravity_torque(const paper_arm_real *q, paper_arm_real *out);
 
 /* paper_arm_friction_torque: Friction F(dq) = Fv dq + Fc sign(dq), sign(0) = 0.
- *   dq [2]: joint velocities [rad/s]
- *   out [2] (written): F(dq) [N m]
+ *   dq (2): joint velocities [rad/s]
+ *   out (2, written): F(dq) [N m]
  */
 void paper_arm_friction_torque(const paper_arm_real *dq, paper_arm_real *out);
 
 /* paper_arm_inverse_dynamics: Inverse dynamics tau = M ddq + C dq + G + F.
- *   q [2]: joint angles [rad]
- *   dq [2]: joint velocities [rad/s]
- *   ddq [2]: joint accelerations [rad/s^2]
- *   out [2] (written): tau [N m]
+ *   q (2): joint angles [rad]
+ *   dq (2): joint velocities [rad/s]
+ *   ddq (2): joint accelerations [rad/s^2]
+ *   out (2, written): tau [N m]
  */
 void paper_arm_inverse_dynamics(const paper_arm_real *q, const paper_arm_real *dq, const paper_arm_real *ddq, paper_arm_real *out);
 
 /* paper_arm_forward_dynamics: Forward dynamics ddq = M^-1 (tau - C dq - G - F).
- *   q [2]: joint angles [rad]
- *   dq [2]: joint velocities [rad/s]
- *   tau [2]: joint torques [N m]
- *   out [2] (written): ddq [rad/s^2]
+ *   q (2): joint angles [rad]
+ *   dq (2): joint velocities [rad/s]
+ *   tau (2): joint torques [N m]
+ *   out (2, written): ddq [rad/s^2]
  */
 void paper_arm_forward_dynamics(const paper_arm_real *q, const paper_arm_real *dq, const paper_arm_real *tau, paper_arm_real *out);
 
 /* paper_arm_end_effector_pose: End-effector pose: homogeneous transform of frame n in the world frame (base pose
  * composed with the DH chain).
- *   q [2]: joint angles [rad]
- *   out [16] (written): T [m], 4x4 row-major
+ *   q (2): joint angles [rad]
+ *   out (4x4, written): T [m], 4x4 row-major
  */
 void paper_arm_end_effector_pose(const paper_arm_real *q, paper_arm_real *out);
 
 /* paper_arm_jacobian: Geometric Jacobian of the end-effector origin in world axes, linear rows first.
- *   q [2]: joint angles [rad]
- *   out [12] (written): J, 6 x n row-major
+ *   q (2): joint angles [rad]
+ *   out (6x2, written): J, 6 x n row-major
  */
 void paper_arm_jacobian(const paper_arm_real *q, paper_arm_real *out);
 
 /* paper_arm_inverse_kinematics: Analytic inverse kinematics of the planar 2R arm for a tip at (x, y) in the base plane.
  * out = [q1_up, q2_up, q1_down, q2_down, reach]; elbow up is q2 >= 0. reach = 1 -
- * cos(q2)^2 is negative when the target is unreachable, and then the angles are NaN.
- *   target [2]: tip position (x, y) in the base frame [m]
- *   out [5] (written): both elbow solutions [rad] and the reach measure
+ * cos(q2)^2 is negative when the target is unreachable; the angles are then those of the
+ * nearest stretched or folded pose (cos q2 clipped to [-1, 1]).
+ *   target (2): tip position (x, y) in the base frame [m]
+ *   out (5, written): both elbow solutions [rad] and the reach measure
  */
 void paper_arm_inverse_kinematics(const paper_arm_real *target, paper_arm_real *out);
 

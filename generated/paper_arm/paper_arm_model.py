@@ -3,56 +3,75 @@
 # from robot file paper_arm.yaml (sha256 128e1e38cf83aed5027da93b1afc7702dd06334f54a10fe7dc80fbef6d7872d0).
 # Do not edit: run `derive` on the robot file to regenerate.
 """dynamics and kinematics of paper_arm"""
+from math import acos, asin, atan, atan2, cos, exp, isfinite, log, sin, sqrt, tan, tanh  # noqa: F401
+
 import numpy as np
-from numpy import sin, cos, tan, arcsin, arccos, arctan, arctan2, sqrt, exp, log, tanh, sign, absolute  # noqa: F401
 
 DOF = 2
 
 
-def _batch(*arrays_and_sizes):
-    """Inputs as float arrays; their common batch shape (leading dimensions)."""
-    arrays, shapes = [], []
-    for name, value, size in arrays_and_sizes:
-        array = np.asarray(value, dtype=float)
-        if array.ndim == 0 or array.shape[-1] != size:
-            raise ValueError(f"{name} must have shape (..., {size}), got {array.shape}")
-        arrays.append(array)
-        shapes.append(array.shape[:-1])
-    return arrays, np.broadcast_shapes(*shapes)
+def _floats(name, values, size):
+    """The elements of a 1-D input as plain Python floats (scalar maths is fastest on them)."""
+    values = np.asarray(values, dtype=float).reshape(-1)
+    if values.size != size:
+        raise ValueError(f"{name} must have {size} elements, got {values.size}")
+    return values.tolist()
+
+
+def _sign(x):
+    """sign(x) with sign(0) = sign(NaN) = 0, as the C."""
+    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+
+
+def _fmin(a, b):
+    """C99 fmin: a NaN argument is ignored."""
+    return b if (a != a or b < a) else a
+
+
+def _fmax(a, b):
+    """C99 fmax: a NaN argument is ignored."""
+    return b if (a != a or b > a) else a
+
+
+def _batched(function, *arrays):
+    """Evaluate a function of 1-D inputs over leading (batch) dimensions."""
+    arrays = [np.asarray(a, dtype=float) for a in arrays]
+    batch = np.broadcast_shapes(*(a.shape[:-1] for a in arrays))
+    arrays = [np.broadcast_to(a, batch + a.shape[-1:]).reshape(-1, a.shape[-1]) for a in arrays]
+    results = [function(*row) for row in zip(*arrays)]
+    return np.array(results).reshape(batch + np.shape(results[0]))
 
 
 def mass_matrix(q):
     """Joint-space mass matrix M(q), symmetric positive definite.
 
-    q: joint angles [rad], shape (..., 2)
-    returns: M(q) [kg m^2], row-major, shape (..., 2, 2)
+    q (array (2,)): joint angles [rad]
+    returns out (array (2, 2)): M(q) [kg m^2], row-major
+    Leading batch dimensions on the inputs are evaluated element by element.
     """
-    (q,), batch = _batch(("q", q, 2))
-    q1 = q[..., 1]
+    if np.ndim(q) > 1:
+        return _batched(mass_matrix, q)
+    _, q1 = _floats('q', q, 2)
     t0 = cos(q1)
     t1 = 0.05740000000000001*t0
     t2 = 0.226*t1 + 0.020161633
     t3 = t2 + 0.0003175
     t4 = 0.113*t1 + 0.016880000000000003
-    out = np.empty(batch + (2, 2))
-    out[..., 0, 0] = t3
-    out[..., 0, 1] = t4
-    out[..., 1, 0] = t4
-    out[..., 1, 1] = 0.016880000000000003
-    return out
+    return np.array([[t3, t4], [t4, 0.016880000000000003]])
 
 
 def coriolis_matrix(q, dq):
     """Coriolis matrix C(q, dq) in the Christoffel form (dM/dt - 2C is skew-symmetric).
 
-    q: joint angles [rad], shape (..., 2)
-    dq: joint velocities [rad/s], shape (..., 2)
-    returns: C(q, dq) [kg m^2/s], row-major, shape (..., 2, 2)
+    q (array (2,)): joint angles [rad]
+    dq (array (2,)): joint velocities [rad/s]
+    returns out (array (2, 2)): C(q, dq) [kg m^2/s], row-major
+    Leading batch dimensions on the inputs are evaluated element by element.
     """
-    (q, dq), batch = _batch(("q", q, 2), ("dq", dq, 2))
-    q1 = q[..., 1]
-    dq0 = dq[..., 0]
-    dq1 = dq[..., 1]
+    if np.ndim(q) > 1 or np.ndim(dq) > 1:
+        return _batched(coriolis_matrix, q, dq)
+    _, q1 = _floats('q', q, 2)
+    dq0, dq1 = _floats('dq', dq, 2)
     t0 = 0.113*dq0
     t1 = sin(q1)
     t2 = t0*t1
@@ -68,23 +87,19 @@ def coriolis_matrix(q, dq):
     t12 = t6 - t8
     t13 = t1*t12
     t14 = -0.113*t13
-    out = np.empty(batch + (2, 2))
-    out[..., 0, 0] = t11
-    out[..., 0, 1] = -t14
-    out[..., 1, 0] = t3
-    out[..., 1, 1] = 0.0
-    return out
+    return np.array([[t11, -t14], [t3, 0.0]])
 
 
 def gravity_torque(q):
     """Gravity torque G(q) = dV/dq.
 
-    q: joint angles [rad], shape (..., 2)
-    returns: G(q) [N m], shape (..., 2)
+    q (array (2,)): joint angles [rad]
+    returns out (array (2,)): G(q) [N m]
+    Leading batch dimensions on the inputs are evaluated element by element.
     """
-    (q,), batch = _batch(("q", q, 2))
-    q0 = q[..., 0]
-    q1 = q[..., 1]
+    if np.ndim(q) > 1:
+        return _batched(gravity_torque, q)
+    q0, q1 = _floats('q', q, 2)
     t0 = sin(q1)
     t1 = 0.05740000000000001*t0
     t2 = sin(q0)
@@ -98,45 +113,39 @@ def gravity_torque(q):
     t10 = t1*t3 - t7*t9
     t11 = t0*t3 - t4*t9
     t12 = 0.05740000000000001*t11
-    out = np.empty(batch + (2,))
-    out[..., 0] = -t10
-    out[..., 1] = -t12
-    return out
+    return np.array([-t10, -t12])
 
 
 def friction_torque(dq):
     """Friction F(dq) = Fv dq + Fc sign(dq), sign(0) = 0.
 
-    dq: joint velocities [rad/s], shape (..., 2)
-    returns: F(dq) [N m], shape (..., 2)
+    dq (array (2,)): joint velocities [rad/s]
+    returns out (array (2,)): F(dq) [N m]
+    Leading batch dimensions on the inputs are evaluated element by element.
     """
-    (dq,), batch = _batch(("dq", dq, 2))
-    dq0 = dq[..., 0]
-    dq1 = dq[..., 1]
-    t0 = 0.002*dq0 + 0.01*sign(dq0)
-    t1 = 0.002*dq1 + 0.01*sign(dq1)
-    out = np.empty(batch + (2,))
-    out[..., 0] = t0
-    out[..., 1] = t1
-    return out
+    if np.ndim(dq) > 1:
+        return _batched(friction_torque, dq)
+    dq0, dq1 = _floats('dq', dq, 2)
+    t0 = 0.002*dq0 + 0.01*_sign(dq0)
+    t1 = 0.002*dq1 + 0.01*_sign(dq1)
+    return np.array([t0, t1])
 
 
 def inverse_dynamics(q, dq, ddq):
     """Inverse dynamics tau = M ddq + C dq + G + F.
 
-    q: joint angles [rad], shape (..., 2)
-    dq: joint velocities [rad/s], shape (..., 2)
-    ddq: joint accelerations [rad/s^2], shape (..., 2)
-    returns: tau [N m], shape (..., 2)
+    q (array (2,)): joint angles [rad]
+    dq (array (2,)): joint velocities [rad/s]
+    ddq (array (2,)): joint accelerations [rad/s^2]
+    returns out (array (2,)): tau [N m]
+    Leading batch dimensions on the inputs are evaluated element by element.
     """
-    (q, dq, ddq), batch = _batch(("q", q, 2), ("dq", dq, 2), ("ddq", ddq, 2))
-    q0 = q[..., 0]
-    q1 = q[..., 1]
-    dq0 = dq[..., 0]
-    dq1 = dq[..., 1]
-    ddq0 = ddq[..., 0]
-    ddq1 = ddq[..., 1]
-    t0 = 0.002*dq0 + 0.01*sign(dq0)
+    if np.ndim(q) > 1 or np.ndim(dq) > 1 or np.ndim(ddq) > 1:
+        return _batched(inverse_dynamics, q, dq, ddq)
+    q0, q1 = _floats('q', q, 2)
+    dq0, dq1 = _floats('dq', dq, 2)
+    ddq0, ddq1 = _floats('ddq', ddq, 2)
+    t0 = 0.002*dq0 + 0.01*_sign(dq0)
     t1 = cos(q0)
     t2 = 9.8*t1
     t3 = 0.0003175*ddq0 + 0.00445*t2
@@ -163,29 +172,25 @@ def inverse_dynamics(q, dq, ddq):
     t24 = t18 - 0.113*t23
     t25 = t24 + t3
     t26 = t0 + t25
-    t27 = 0.002*dq1 + 0.01*sign(dq1)
+    t27 = 0.002*dq1 + 0.01*_sign(dq1)
     t28 = t18 + t27
-    out = np.empty(batch + (2,))
-    out[..., 0] = t26
-    out[..., 1] = t28
-    return out
+    return np.array([t26, t28])
 
 
 def forward_dynamics(q, dq, tau):
     """Forward dynamics ddq = M^-1 (tau - C dq - G - F).
 
-    q: joint angles [rad], shape (..., 2)
-    dq: joint velocities [rad/s], shape (..., 2)
-    tau: joint torques [N m], shape (..., 2)
-    returns: ddq [rad/s^2], shape (..., 2)
+    q (array (2,)): joint angles [rad]
+    dq (array (2,)): joint velocities [rad/s]
+    tau (array (2,)): joint torques [N m]
+    returns out (array (2,)): ddq [rad/s^2]
+    Leading batch dimensions on the inputs are evaluated element by element.
     """
-    (q, dq, tau), batch = _batch(("q", q, 2), ("dq", dq, 2), ("tau", tau, 2))
-    q0 = q[..., 0]
-    q1 = q[..., 1]
-    dq0 = dq[..., 0]
-    dq1 = dq[..., 1]
-    tau0 = tau[..., 0]
-    tau1 = tau[..., 1]
+    if np.ndim(q) > 1 or np.ndim(dq) > 1 or np.ndim(tau) > 1:
+        return _batched(forward_dynamics, q, dq, tau)
+    q0, q1 = _floats('q', q, 2)
+    dq0, dq1 = _floats('dq', dq, 2)
+    tau0, tau1 = _floats('tau', tau, 2)
     t0 = cos(q1)
     t1 = 0.05740000000000001*t0
     t2 = 0.113*t1 + 0.016880000000000003
@@ -209,9 +214,9 @@ def forward_dynamics(q, dq, tau):
     t20 = dq0 + dq1
     t21 = 0.257*t18 + 0.05740000000000001*t20
     t22 = -t16*t21 + 0.05740000000000001*t17 + t18*t19
-    t23 = 0.002*dq1 + 0.01*sign(dq1)
+    t23 = 0.002*dq1 + 0.01*_sign(dq1)
     t24 = t22 - t23 + tau1
-    t25 = 0.002*dq0 + 0.01*sign(dq0)
+    t25 = 0.002*dq0 + 0.01*_sign(dq0)
     t26 = 0.00445*t13
     t27 = t0*t11 + t13*t9
     t28 = dq1*t18 + t27
@@ -224,22 +229,20 @@ def forward_dynamics(q, dq, tau):
     t35 = t24 + t34*t6
     t36 = t35*t8
     t37 = -t34*t5 + t36*t6
-    out = np.empty(batch + (2,))
-    out[..., 0] = t37
-    out[..., 1] = -t36
-    return out
+    return np.array([t37, -t36])
 
 
 def end_effector_pose(q):
     """End-effector pose: homogeneous transform of frame n in the world frame (base pose
     composed with the DH chain).
 
-    q: joint angles [rad], shape (..., 2)
-    returns: T [m], 4x4 row-major, shape (..., 4, 4)
+    q (array (2,)): joint angles [rad]
+    returns out (array (4, 4)): T [m], 4x4 row-major
+    Leading batch dimensions on the inputs are evaluated element by element.
     """
-    (q,), batch = _batch(("q", q, 2))
-    q0 = q[..., 0]
-    q1 = q[..., 1]
+    if np.ndim(q) > 1:
+        return _batched(end_effector_pose, q)
+    q0, q1 = _floats('q', q, 2)
     t0 = sin(q0)
     t1 = sin(q1)
     t2 = cos(q0)
@@ -253,35 +256,19 @@ def end_effector_pose(q):
     t10 = -t0*t9 + t2*t8 + t7
     t11 = 0.113*t0
     t12 = t0*t8 + t11 + t2*t9
-    out = np.empty(batch + (4, 4))
-    out[..., 0, 0] = t5
-    out[..., 0, 1] = -t6
-    out[..., 0, 2] = 0.0
-    out[..., 0, 3] = t10
-    out[..., 1, 0] = t6
-    out[..., 1, 1] = t5
-    out[..., 1, 2] = 0.0
-    out[..., 1, 3] = t12
-    out[..., 2, 0] = 0.0
-    out[..., 2, 1] = 0.0
-    out[..., 2, 2] = 1.0
-    out[..., 2, 3] = 0.0
-    out[..., 3, 0] = 0.0
-    out[..., 3, 1] = 0.0
-    out[..., 3, 2] = 0.0
-    out[..., 3, 3] = 1.0
-    return out
+    return np.array([[t5, -t6, 0.0, t10], [t6, t5, 0.0, t12], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 
 
 def jacobian(q):
     """Geometric Jacobian of the end-effector origin in world axes, linear rows first.
 
-    q: joint angles [rad], shape (..., 2)
-    returns: J, 6 x n row-major, shape (..., 6, 2)
+    q (array (2,)): joint angles [rad]
+    returns out (array (6, 2)): J, 6 x n row-major
+    Leading batch dimensions on the inputs are evaluated element by element.
     """
-    (q,), batch = _batch(("q", q, 2))
-    q0 = q[..., 0]
-    q1 = q[..., 1]
+    if np.ndim(q) > 1:
+        return _batched(jacobian, q)
+    q0, q1 = _floats('q', q, 2)
     t0 = sin(q0)
     t1 = 0.113*t0
     t2 = cos(q1)
@@ -295,45 +282,26 @@ def jacobian(q):
     t10 = 0.113*t4
     t11 = -t0*t6 + t10 + t3*t4
     t12 = t10 - t11
-    out = np.empty(batch + (6, 2))
-    out[..., 0, 0] = t8
-    out[..., 0, 1] = t9
-    out[..., 1, 0] = t11
-    out[..., 1, 1] = -t12
-    out[..., 2, 0] = 0.0
-    out[..., 2, 1] = 0.0
-    out[..., 3, 0] = 0.0
-    out[..., 3, 1] = 0.0
-    out[..., 4, 0] = 0.0
-    out[..., 4, 1] = 0.0
-    out[..., 5, 0] = 1.0
-    out[..., 5, 1] = 1.0
-    return out
+    return np.array([[t8, t9], [t11, -t12], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [1.0, 1.0]])
 
 
 def inverse_kinematics(target):
     """Analytic inverse kinematics of the planar 2R arm for a tip at (x, y) in the base plane.
     out = [q1_up, q2_up, q1_down, q2_down, reach]; elbow up is q2 >= 0. reach = 1 -
-    cos(q2)^2 is negative when the target is unreachable, and then the angles are NaN.
+    cos(q2)^2 is negative when the target is unreachable; the angles are then those of the
+    nearest stretched or folded pose (cos q2 clipped to [-1, 1]).
 
-    target: tip position (x, y) in the base frame [m], shape (..., 2)
-    returns: both elbow solutions [rad] and the reach measure, shape (..., 5)
+    target (array (2,)): tip position (x, y) in the base frame [m]
+    returns out (array (5,)): both elbow solutions [rad] and the reach measure
+    Leading batch dimensions on the inputs are evaluated element by element.
     """
-    (target,), batch = _batch(("target", target, 2))
-    target0 = target[..., 0]
-    target1 = target[..., 1]
-    t0 = arctan2(target1, target0)
-    t1 = target0**2.0
-    t2 = target1**2.0
-    t3 = 11.061946902654867*t1 + 11.061946902654867*t2 - 1.9111615044247787
-    t4 = 1.0 - t3**2.0
-    t5 = 0.4*sqrt(t4)
-    t6 = 4.424778761061947*t1 + 4.424778761061947*t2 - 0.6514646017699116
-    t7 = arccos(t3)
-    out = np.empty(batch + (5,))
-    out[..., 0] = t0 - arctan2(t5, t6)
-    out[..., 1] = t7
-    out[..., 2] = t0 - arctan2(-t5, t6)
-    out[..., 3] = -t7
-    out[..., 4] = t4
-    return out
+    if np.ndim(target) > 1:
+        return _batched(inverse_kinematics, target)
+    target0, target1 = _floats('target', target, 2)
+    t0 = atan2(target1, target0)
+    t1 = 11.061946902654867*target0**2.0 + 11.061946902654867*target1**2.0 - 1.9111615044247787
+    t2 = _fmin(1.0, _fmax(-1.0, t1))
+    t3 = 0.4*sqrt(1.0 - t2**2.0)
+    t4 = 0.4*t2 + 0.113
+    t5 = acos(t2)
+    return np.array([t0 - atan2(t3, t4), t5, t0 - atan2(-t3, t4), -t5, 1.0 - t1**2.0])

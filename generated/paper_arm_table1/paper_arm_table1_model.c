@@ -18,6 +18,8 @@
 #define PAPER_ARM_TABLE1_COS cosf
 #define PAPER_ARM_TABLE1_EXP expf
 #define PAPER_ARM_TABLE1_FABS fabsf
+#define PAPER_ARM_TABLE1_FMAX fmaxf
+#define PAPER_ARM_TABLE1_FMIN fminf
 #define PAPER_ARM_TABLE1_LOG logf
 #define PAPER_ARM_TABLE1_POW powf
 #define PAPER_ARM_TABLE1_SIN sinf
@@ -33,6 +35,8 @@
 #define PAPER_ARM_TABLE1_COS cos
 #define PAPER_ARM_TABLE1_EXP exp
 #define PAPER_ARM_TABLE1_FABS fabs
+#define PAPER_ARM_TABLE1_FMAX fmax
+#define PAPER_ARM_TABLE1_FMIN fmin
 #define PAPER_ARM_TABLE1_LOG log
 #define PAPER_ARM_TABLE1_POW pow
 #define PAPER_ARM_TABLE1_SIN sin
@@ -280,16 +284,14 @@ void paper_arm_table1_inverse_kinematics(const paper_arm_table1_real *target, pa
     const paper_arm_table1_real target0 = target[0];
     const paper_arm_table1_real target1 = target[1];
     const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_ATAN2(target1, target0);
-    const paper_arm_table1_real t1 = target0*target0;
-    const paper_arm_table1_real t2 = target1*target1;
-    const paper_arm_table1_real t3 = PAPER_ARM_TABLE1_R(8.23207876452962)*t1 + PAPER_ARM_TABLE1_R(8.23207876452962)*t2 + PAPER_ARM_TABLE1_R(-1.1327751983930983);
-    const paper_arm_table1_real t4 = PAPER_ARM_TABLE1_R(1.0) - t3*t3;
-    const paper_arm_table1_real t5 = PAPER_ARM_TABLE1_R(0.318)*PAPER_ARM_TABLE1_SQRT(t4);
-    const paper_arm_table1_real t6 = PAPER_ARM_TABLE1_R(2.6178010471204187)*t1 + PAPER_ARM_TABLE1_R(2.6178010471204187)*t2 + PAPER_ARM_TABLE1_R(-0.16922251308900524);
-    const paper_arm_table1_real t7 = PAPER_ARM_TABLE1_ACOS(t3);
-    out[0] = t0 - PAPER_ARM_TABLE1_ATAN2(t5, t6);
-    out[1] = t7;
-    out[2] = t0 - PAPER_ARM_TABLE1_ATAN2(-t5, t6);
-    out[3] = -t7;
-    out[4] = t4;
+    const paper_arm_table1_real t1 = PAPER_ARM_TABLE1_R(8.23207876452962)*target0*target0 + PAPER_ARM_TABLE1_R(8.23207876452962)*target1*target1 + PAPER_ARM_TABLE1_R(-1.1327751983930983);
+    const paper_arm_table1_real t2 = PAPER_ARM_TABLE1_FMIN(PAPER_ARM_TABLE1_R(1.0), PAPER_ARM_TABLE1_FMAX(PAPER_ARM_TABLE1_R(-1.0), t1));
+    const paper_arm_table1_real t3 = PAPER_ARM_TABLE1_R(0.318)*PAPER_ARM_TABLE1_SQRT(PAPER_ARM_TABLE1_R(1.0) - t2*t2);
+    const paper_arm_table1_real t4 = PAPER_ARM_TABLE1_R(0.318)*t2 + PAPER_ARM_TABLE1_R(0.191);
+    const paper_arm_table1_real t5 = PAPER_ARM_TABLE1_ACOS(t2);
+    out[0] = t0 - PAPER_ARM_TABLE1_ATAN2(t3, t4);
+    out[1] = t5;
+    out[2] = t0 - PAPER_ARM_TABLE1_ATAN2(-t3, t4);
+    out[3] = -t5;
+    out[4] = PAPER_ARM_TABLE1_R(1.0) - t1*t1;
 }

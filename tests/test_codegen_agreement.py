@@ -1,0 +1,370 @@
+"""Every generated function agrees with the derivation it came from, in every language.
+
+For the paper arm, a 6-joint (UR5) and a 7-joint (Panda) robot, each generated function is
+evaluated at SAMPLES random inputs in four ways:
+
+(a) source: the spec's output expressions evaluated through the derivation graph itself,
+    i.e. before the one CSE, the renaming and the printers.  Substituting the graph into one
+    expression would blow up for 6 and 7 joints, so ``graph.definitions`` are evaluated one
+    after another (insertion order respects dependencies), in numpy over the whole batch;
+(b) the generated Python module, batched;
+(c) the generated C in double, through ctypes;
+(d) the CasADi functions loaded from ``<name>_model.casadi``.
+
+(b), (c) and (d) must match (a) to 1e-12 relative (norm-wise, per sample).  The float C build
+must stay within a first-order running error bound computed along the lowered Program (see
+:class:`RunningError`).  The inverse kinematics of the paper arm is checked by what it means:
+its solutions reach the target, and an unreachable target says so.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from derive import casadi_model
+from derive.model import model_specs
+from derive.robot import DEFAULT_ROBOT, Robot
+from derive.symbolic import Graph, chain_from_robot
+from harness import ROOT, relative_error
+
+PAPER_ARM = DEFAULT_ROBOT
+ROBOTS = [PAPER_ARM, ROOT / "tests" / "robots" / "ur5.yaml", ROOT / "tests" / "robots" / "panda.yaml"]
+SAMPLES = 200
+TOLERANCE = 1e-12
+U_FLOAT = 2.0 ** -24          # unit roundoff of IEEE single precision (round to nearest)
+
+
+# ---- a numeric evaluator that also bounds rounding errors ----------------------------------
+
+class RunningError:
+    """Value and first-order bound on the rounding error of a sympy expression evaluated in
+    floating point with unit roundoff ``u`` (running error analysis: Wilkinson; Higham,
+    *Accuracy and Stability of Numerical Algorithms*, 2nd ed., sections 3.1-3.3).
+
+    Each value ``v`` carries ``e`` >= |computed - exact|.  With u = 0 it is a plain numpy
+    evaluator (every e is 0).  The rules, for the operations the C printer emits:
+
+    * a constant or input: e = u|v| unless it is exactly representable (the literal ``xF``
+      and the float argument are rounded once);
+    * an n-term sum: e = sum e_i + (n-1) u sum|v_i|; each of the n-1 additions rounds a
+      partial sum no larger than sum|v_i|, whatever order the printer chose;
+    * a product: e = sum_i e_i prod_{j!=i}|v_j| + (m-1) u|v|, m the factors other than -1
+      (negation is exact); the printer's ``a/b`` rounds once where this counts 1/b and the
+      product, so the bound only over-counts;
+    * x^k: |k||x|^(k-1) e + (|k|-1 + [k<0]) u|v| (x*x*... and one division); sqrt: e/(2 sqrt x)
+      + u|v| (IEEE sqrt is correctly rounded);
+    * sin, cos, acos, atan2: |f'| e + LIBM_ULPS ulp of the result (1 ulp <= 2u|v|); for sin
+      and cos |f'| is taken as |cos v| + e (resp. |sin v| + e), the largest slope on the
+      interval;
+    * sign(x): 0 if |x| > e (the sign cannot flip), else the jump, 2.
+
+    Products of two error terms (order u^2) are dropped; relative to the bound they are of
+    order (operations) * u < 1e-3 for these programs, which SECOND_ORDER_MARGIN covers.
+    """
+
+    LIBM_ULPS = 2             # glibc lists at most 1-2 ulp for sinf, cosf, acosf, atan2f
+
+    def __init__(self, u: float = 0.0):
+        self.u, self.libm = u, 2 * self.LIBM_ULPS * u
+
+    def rounded(self, value: float) -> float:
+        exact = self.u == 0 or float(np.float32(value)) == value
+        return 0.0 if exact else self.u * abs(value)
+
+    def __call__(self, expr, env: dict):
+        if expr.is_Symbol:
+            return env[expr.name]
+        if expr.is_Number:
+            return float(expr), self.rounded(float(expr))
+        args = [self(a, env) for a in expr.args]
+        values, errors = [a[0] for a in args], [a[1] for a in args]
+        u = self.u
+        if expr.is_Add:
+            return sum(values), sum(errors) + (len(values) - 1) * u * sum(np.abs(v) for v in values)
+        if expr.is_Mul:
+            return self._product(expr, values, errors)
+        if expr.is_Pow:
+            return self._power(expr.exp, values[0], errors[0])
+        x, e = values[0], errors[0]
+        if isinstance(expr, sp.sin):
+            v = np.sin(x)
+            return v, e * (np.abs(np.cos(x)) + e) + self.libm * np.abs(v)
+        if isinstance(expr, sp.cos):
+            v = np.cos(x)
+            return v, e * (np.abs(np.sin(x)) + e) + self.libm * np.abs(v)
+        if isinstance(expr, sp.acos):
+            v = np.arccos(x)
+            return v, e / np.sqrt(1 - x * x) + self.libm * np.abs(v)
+        if isinstance(expr, sp.atan2):
+            (y, x), (ey, ex) = values, errors
+            v = np.arctan2(y, x)
+            return v, (np.abs(x) * ey + np.abs(y) * ex) / (x * x + y * y) + self.libm * np.abs(v)
+        if isinstance(expr, sp.sign):
+            return np.sign(x), np.where(np.abs(x) > e, 0.0, 2.0)
+        raise TypeError(f"RunningError: no rule for {type(expr).__name__}")
+
+    def _product(self, expr, values, errors):
+        value, error = 1.0, 0.0
+        for i, e in enumerate(errors):
+            others = 1.0
+            for j, v in enumerate(values):
+                if j != i:
+                    others = others * v
+            value, error = value * values[i], error + e * np.abs(others)
+        roundings = max(sum(1 for a in expr.args if a != -1) - 1, 0)
+        return value, error + roundings * self.u * np.abs(value)
+
+    def _power(self, exponent, x, e):
+        if exponent == sp.Rational(1, 2):
+            v = np.sqrt(x)
+            return v, e / (2 * v) + self.u * v
+        if not exponent.is_Integer:
+            raise TypeError(f"RunningError: no rule for x**{exponent}")
+        k = int(exponent)
+        v = x ** float(k)
+        roundings = abs(k) - 1 + (k < 0)
+        return v, abs(k) * np.abs(x) ** float(k - 1) * e + roundings * self.u * np.abs(v)
+
+
+SECOND_ORDER_MARGIN = 1.01
+
+
+def evaluate_flat(evaluator, expressions, env, count):
+    """(values, bounds), each (count, len(expressions)), of expressions over a batch env."""
+    pairs = [evaluator(sp.sympify(e), env) for e in expressions]
+    values = np.stack([np.broadcast_to(v, (count,)) for v, _ in pairs], axis=-1)
+    bounds = np.stack([np.broadcast_to(b, (count,)) for _, b in pairs], axis=-1)
+    return values, bounds
+
+
+# ---- random inputs -------------------------------------------------------------------------
+
+def joint_ranges(robot: Robot):
+    """Joint-angle limits, an infinite side replaced by +-pi."""
+    lo = np.array([j.limits.q[0] for j in robot.joints])
+    hi = np.array([j.limits.q[1] for j in robot.joints])
+    return np.where(np.isfinite(lo), lo, -math.pi), np.where(np.isfinite(hi), hi, math.pi)
+
+
+def reachable_targets(robot: Robot, rng, count):
+    """Tip positions of a planar 2R arm with |q2| in [0.2, pi - 0.2]: reachable, and away from
+    the stretched and folded configurations where acos has an infinite slope."""
+    l1, l2 = robot.joints[0].a, robot.joints[1].a
+    q1 = rng.uniform(-math.pi, math.pi, count)
+    q2 = rng.choice([-1.0, 1.0], count) * rng.uniform(0.2, math.pi - 0.2, count)
+    return np.stack([l1 * np.cos(q1) + l2 * np.cos(q1 + q2), l1 * np.sin(q1) + l2 * np.sin(q1 + q2)], -1)
+
+
+def sample_inputs(robot: Robot, inputs, rng, count) -> dict[str, np.ndarray]:
+    """A (count, size) array for every input name: states within the robot's limits (speeds
+    and torques capped so that no term dwarfs the others); unknown inputs in [-1, 1]."""
+    n = robot.dof
+    lo, hi = joint_ranges(robot)
+    dq_max = np.array([min(2.0, j.limits.dq) for j in robot.joints])
+    tau_max = np.array([min(10.0, j.limits.torque) for j in robot.joints])
+    known = {
+        "q": lambda: rng.uniform(lo, hi, (count, n)),
+        "dq": lambda: rng.uniform(-1, 1, (count, n)) * dq_max,
+        "ddq": lambda: rng.uniform(-2, 2, (count, n)),
+        "tau": lambda: rng.uniform(-1, 1, (count, n)) * tau_max,
+        "target": lambda: reachable_targets(robot, rng, count),
+    }
+    samples = {}
+    for arg in inputs:
+        if arg.name not in samples:
+            make = known.get(arg.name, lambda: rng.uniform(-1, 1, (count, arg.size)))
+            samples[arg.name] = make()
+            assert samples[arg.name].shape == (count, arg.size), arg.name
+    return samples
+
+
+# ---- the four evaluations of one robot -----------------------------------------------------
+
+@dataclass
+class FunctionRun:
+    """One function at SAMPLES inputs: every output flattened and concatenated per sample."""
+    inputs: list
+    source: np.ndarray
+    python: np.ndarray
+    c_double: np.ndarray
+    casadi: np.ndarray
+    c_float: np.ndarray
+    float_bound: np.ndarray
+
+
+@dataclass
+class RobotRun:
+    generated: object
+    functions: dict = field(default_factory=dict)
+
+
+def per_sample(call, inputs) -> np.ndarray:
+    """Call a one-sample function at every row of the inputs; (count, total output size)."""
+    rows = []
+    for k in range(len(inputs[0])):
+        out = call(*[x[k] for x in inputs])
+        out = out if isinstance(out, (list, tuple)) else [out]
+        rows.append(np.concatenate([np.ravel(np.asarray(o, dtype=float)) for o in out]))
+    return np.array(rows)
+
+
+def source_graph(robot: Robot):
+    """The derivation graph and the specs over it, derived afresh (run() does not expose it)."""
+    graph = Graph()
+    specs = {s.name: s for s in model_specs(chain_from_robot(robot), graph)}
+    return graph, specs
+
+
+def evaluate_source(graph, inputs_by_symbol, count):
+    """Every graph definition, in insertion order (dependencies first), over the batch."""
+    plain, env = RunningError(), dict(inputs_by_symbol)
+    for symbol, expr in graph.definitions.items():
+        env[symbol.name] = plain(expr, env)
+    return env
+
+
+def float_bound(program, inputs, count):
+    """Running error bound of the float build along the lowered Program, inputs rounded."""
+    evaluator, env = RunningError(U_FLOAT), {}
+    for arg, x in zip(program.spec.inputs, inputs):
+        for k, symbol in enumerate(arg.symbols):
+            env[symbol.name] = (x[:, k], U_FLOAT * np.abs(x[:, k]))
+    for symbol, expr in program.temporaries:
+        env[symbol.name] = evaluator(expr, env)
+    flat = [e for out in program.outputs for e in out]
+    return evaluate_flat(evaluator, flat, env, count)[1]
+
+
+@pytest.fixture(scope="module", params=ROBOTS, ids=[p.stem for p in ROBOTS])
+def robot_run(request, generated_robots, c_models) -> RobotRun:
+    generated = generated_robots(request.param)
+    robot, programs = generated.robot, {p.spec.name: p for p in generated.result.programs}
+    graph, specs = source_graph(robot)
+    assert specs.keys() == programs.keys(), "a fresh derivation must give the same functions"
+    rng = np.random.default_rng(2024)
+    samples = sample_inputs(robot, [a for s in specs.values() for a in s.inputs], rng, SAMPLES)
+    env = {s.name: (samples[a.name][:, k], 0.0)
+           for spec in specs.values() for a in spec.inputs for k, s in enumerate(a.symbols)}
+    env = evaluate_source(graph, env, SAMPLES)
+    python, casadi = generated.python(), casadi_model.load(generated.path(".casadi"))
+    c_double, c_float = c_models(request.param), c_models(request.param, single=True)
+    run = RobotRun(generated)
+    for name, spec in specs.items():
+        inputs = [samples[a.name] for a in spec.inputs]
+        flat_source = [e for out in spec.outputs for e in out.expressions]
+        run.functions[name] = FunctionRun(
+            inputs=inputs,
+            source=evaluate_flat(RunningError(), flat_source, env, SAMPLES)[0],
+            python=getattr(python, name)(*inputs).reshape(SAMPLES, -1),
+            c_double=per_sample(getattr(c_double, name), inputs),
+            casadi=per_sample(casadi[name], inputs),
+            c_float=per_sample(getattr(c_float, name), inputs),
+            float_bound=float_bound(programs[name], inputs, SAMPLES))
+    return run
+
+
+def worst_relative_error(actual, expected) -> float:
+    return max(relative_error(a, e) for a, e in zip(actual, expected))
+
+
+# ---- tests ---------------------------------------------------------------------------------
+
+def test_python_c_and_casadi_match_the_derivation(robot_run):
+    """Each backend against the un-lowered graph: catches CSE, renaming, printing, literal
+    and layout (row-major / CasADi column-major) mistakes."""
+    failures = []
+    for name, f in robot_run.functions.items():
+        assert np.all(np.isfinite(f.source)), f"{name}: the source is not finite at the samples"
+        for backend in ("python", "c_double", "casadi"):
+            error = worst_relative_error(getattr(f, backend), f.source)
+            if not error <= TOLERANCE:
+                failures.append(f"{name} ({backend}): relative error {error:.3g}")
+    assert not failures, "\n".join(failures)
+
+
+def test_float_build_within_running_error_bound(robot_run):
+    """|C float - C double| <= the first-order error bound of the float evaluation (RunningError
+    along the lowered Program, which is what the C prints).  A silent promotion would only
+    lower the error; what fails this is lost precision: a truncated literal, a wrong-precision
+    libm call, an expression printed differently from the Program."""
+    ratios, failures = {}, []
+    for name, f in robot_run.functions.items():
+        bound = SECOND_ORDER_MARGIN * f.float_bound
+        difference = np.abs(f.c_float - f.c_double)
+        exact = bound == 0
+        if np.any(difference[exact] != 0):
+            failures.append(f"{name}: entries with a zero bound differ")
+        ratios[name] = float(np.max(difference[~exact] / bound[~exact], initial=0.0))
+        if ratios[name] > 1:
+            failures.append(f"{name}: error exceeds the bound {ratios[name]:.3g} times")
+    print(f"\n{robot_run.generated.name}: worst |float - double| / bound: "
+          + ", ".join(f"{n} {r:.2f}" for n, r in ratios.items()))
+    assert not failures, "\n".join(failures)
+
+
+def test_float_bound_is_not_vacuous(robot_run):
+    """The bound must mean something: for every function the observed error reaches at least
+    1/1000 of it.  A float build that secretly computed in double (ratio ~1e-9) or a bound
+    grown loose by a wrong rule fails here."""
+    for name, f in robot_run.functions.items():
+        difference, bound = np.abs(f.c_float - f.c_double), f.float_bound
+        ratio = np.max(difference[bound > 0] / bound[bound > 0])
+        assert ratio > 1e-3, f"{name}: observed error only {ratio:.2g} of the bound"
+
+
+def test_casadi_derivative_functions(robot_run):
+    """The derivatives exist only in CasADi, so they are checked by identities: d tau/d ddq
+    is M(q), d ddq/d tau is M(q)^-1, and the linearisation's A matches central differences
+    of the generated Python's forward dynamics (error O(h^2) + O(eps/h) ~ 1e-9)."""
+    generated = robot_run.generated
+    casadi, python, n = casadi_model.load(generated.path(".casadi")), generated.python(), generated.robot.dof
+    q, dq, ddq = robot_run.functions["inverse_dynamics"].inputs
+    tau = robot_run.functions["forward_dynamics"].inputs[2]
+    masses = robot_run.functions["mass_matrix"].source.reshape(-1, n, n)
+    h, steps = 1e-6, np.vstack([np.eye(2 * n), -np.eye(2 * n)]) * 1e-6
+    for k in range(10):
+        M = masses[k]
+        assert relative_error(casadi["inverse_dynamics_jacobians"](q[k], dq[k], ddq[k])[2], M) <= TOLERANCE
+        d_ddq_d_tau = np.array(casadi["forward_dynamics_jacobians"](q[k], dq[k], tau[k])[2])
+        assert relative_error(d_ddq_d_tau @ M, np.eye(n)) <= 1e-10
+        A, B = (np.array(m) for m in casadi["linearization"](q[k], dq[k], tau[k]))
+        x = np.concatenate([q[k], dq[k]]) + steps
+        xdot = np.hstack([x[:, n:], python.forward_dynamics(x[:, :n], x[:, n:], tau[k])])
+        finite_differences = (xdot[:2 * n] - xdot[2 * n:]).T / (2 * h)
+        assert relative_error(A, finite_differences) <= 1e-6
+        assert relative_error(B, np.vstack([np.zeros((n, n)), d_ddq_d_tau])) <= TOLERANCE
+
+
+@pytest.fixture(scope="module")
+def paper_arm(generated_robots, c_models):
+    generated = generated_robots(PAPER_ARM)
+    return generated, generated.python(), c_models(PAPER_ARM)
+
+
+def test_inverse_kinematics_reaches_the_target(paper_arm):
+    generated, python, _ = paper_arm
+    targets = reachable_targets(generated.robot, np.random.default_rng(7), SAMPLES)
+    out = python.inverse_kinematics(targets)
+    assert np.all(out[:, 4] >= 0), "reachable targets must have reach >= 0"
+    assert np.all(out[:, 1] >= 0) and np.all(out[:, 3] <= 0), "elbow up is q2 >= 0"
+    reach = generated.robot.joints[0].a + generated.robot.joints[1].a
+    for q in (out[:, 0:2], out[:, 2:4]):
+        tip = python.end_effector_pose(q)[:, :2, 3]
+        assert np.max(np.abs(tip - targets)) <= TOLERANCE * reach
+
+
+def test_unreachable_target_gives_negative_reach(paper_arm):
+    generated, python, c = paper_arm
+    l1, l2 = generated.robot.joints[0].a, generated.robot.joints[1].a
+    # beyond the outer circle, inside the inner one, and the unreachable base point
+    targets = np.array([[1.01 * (l1 + l2), 0.0], [0.0, -2 * (l1 + l2)],
+                        [0.5 * abs(l1 - l2), 0.0], [0.0, 0.0]])
+    with np.errstate(invalid="ignore"):       # the NaNs are the documented answer
+        outs = (python.inverse_kinematics(targets), np.array([c.inverse_kinematics(t) for t in targets]))
+    for out in outs:
+        assert np.all(out[:, 4] < 0)
+        assert np.all(np.isnan(out[:, :4])), "the angles of an unreachable target are NaN"
