@@ -121,7 +121,8 @@ def function_context(name: str, program: Program, c: CPrinter, py: PythonPrinter
     input_names = {a.name for a in spec.inputs}
     unpack = [{"symbol": s.name, "access": c_access(arg, f, k)}
               for arg in spec.inputs
-              for (f, k), s in zip(arg.elements(), arg.symbols) if s.name in used]
+              for (f, k), s in zip(arg.elements(), arg.symbols)
+              if s.name in used and c_access(arg, f, k) != s.name]   # a scalar needs no copy
     used_inputs = {arg.name for arg in spec.inputs if any(s.name in used for s in arg.symbols)}
     assignments = []
     for arg, exprs in zip(spec.outputs, program.outputs):

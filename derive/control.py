@@ -16,12 +16,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import sympy as sp
+from sympy.logic.boolalg import BooleanFunction
 
 
-class IsFinite(sp.Function):
-    """isfinite(x) as a sympy function (printed as C99 isfinite / numpy isfinite)."""
+class IsFinite(BooleanFunction):
+    """isfinite(x) as a sympy boolean (printed as C99 isfinite / math.isfinite)."""
     nargs = 1
-    is_real = False
 
 
 @dataclass(frozen=True)

@@ -136,6 +136,9 @@ class PythonPrinter(PythonCodePrinter):
             text = f"({self._print(value)} if {self._print(condition)} else {text})"
         return text
 
+    def _print_IsFinite(self, expr):
+        return f"isfinite({self._print(expr.args[0])})"
+
     def _print_BooleanTrue(self, expr):
         return "True"
 
