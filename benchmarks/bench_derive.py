@@ -1,0 +1,41 @@
+"""Derivation benchmark: time and operation counts of the full model for the paper arm, a
+6-joint (UR5, PUMA 560) and a 7-joint arm (Panda), next to published anchors.
+
+    python benchmarks/bench_derive.py [ROBOT.yaml ...]
+
+Counts are those of the generated code after the shared CSE (derive.spec.count_ops): an
+n-term sum is n-1 additions, a product of n factors n-1 multiplications, sin/cos as trig.
+"""
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from derive.pipeline import derive_model
+from derive.robot import DEFAULT_ROBOT, load_robot
+
+ROOT = Path(__file__).resolve().parent.parent
+DEFAULT = [DEFAULT_ROBOT] + [ROOT / "tests" / "robots" / f for f in ("ur5.yaml", "puma560.yaml", "panda.yaml")]
+COLUMNS = ["mass_matrix", "coriolis_matrix", "gravity_torque", "inverse_dynamics", "forward_dynamics"]
+
+
+def main(paths) -> None:
+    print(f"{'robot':<12} {'dof':>3} {'time [s]':>9}  " + "  ".join(f"{c:>22}" for c in COLUMNS))
+    for path in paths:
+        robot = load_robot(path)
+        start = time.perf_counter()
+        programs, _ = derive_model(robot)
+        elapsed = time.perf_counter() - start
+        ops = {p.spec.name: p.ops for p in programs}
+        cells = [f"{ops[c]['mul']:>5}m {ops[c]['add']:>5}a {ops[c]['trig']:>3}t {ops[c]['div']:>2}d" for c in COLUMNS]
+        print(f"{robot.name:<12} {robot.dof:>3} {elapsed:>9.2f}  " + "  ".join(f"{c:>22}" for c in cells))
+    print("\nm = multiplications, a = additions, t = sin/cos, d = divisions (all after CSE).")
+    print("Anchors: naive Lagrangian ~50 s for 6 joints; after CSE UR5 M 3,272 / C 11,197 ops, "
+          "Panda M 14,251 / C 80,939;\n  SymPyBotics PUMA ID 503m 401a (11-16 s), CasADi NE 387m 304a; "
+          "recursive NE + CSE UR5 385m 306a 10t, Panda 459m 365a 12t;\n  CasADi NE after its CSE, UR5: "
+          "278m 206a 10t.")
+
+
+if __name__ == "__main__":
+    main([Path(p) for p in sys.argv[1:]] or DEFAULT)
