@@ -191,6 +191,7 @@ def bfasmc_nn(chain, graph, dyn, sym: ControlSymbols, nodes: int = 20) -> Contro
         _scalar("eta", 20.0, "RBF learning rate eta [N m/(rad s)]"),
         _scalar("sigma_w", 0.0, "sigma-modification of the weight update [rad]"),
         _scalar("w_max", 10.0, "projection bound on each weight column's norm, > 0 [N m]"),
+        _scalar("nn_freeze", 0, "1 = hold joint i's weight column while its torque is saturated [-]"),
     ]
     law.state = [
         Field("W", (l, n), "RBF weights W_hat (node, joint), row-major [N m]", reset=(0,) * (l * n)),
@@ -209,6 +210,7 @@ def bfasmc_nn(chain, graph, dyn, sym: ControlSymbols, nodes: int = 20) -> Contro
     psi_mode, rho_min, psi_max = p("psi_mode")[0], p("rho_min")[0], p("psi_max")[0]
     centres, b, x_scale = p("centres"), p("rbf_width")[0], p("x_scale")
     eta, sigma_w, w_max = p("eta")[0], p("sigma_w")[0], p("w_max")[0]
+    freeze = p("nn_freeze")[0]
     W, k_hat, phase = law.state_of("W"), law.state_of("k_hat"), law.state_of("phase")
     t_bar, violations = law.state_of("t_bar"), law.state_of("violations")
 
@@ -243,7 +245,9 @@ def bfasmc_nn(chain, graph, dyn, sym: ControlSymbols, nodes: int = 20) -> Contro
         k_force.append(k)
 
     # W <- W + dt (-eta Phi s^T - eta sigma_w W), then each column's norm limited to w_max
-    stepped = [W[j * n + i] + DT * (-eta * basis[j] * s[i] - eta * sigma_w * W[j * n + i])
+    learning = [sp.Piecewise((0, sp.And(_on(freeze), sp.Ne(sym.tau_sat[i], tau[i]))), (1, True))
+                for i in range(n)]
+    stepped = [W[j * n + i] + learning[i] * DT * (-eta * basis[j] * s[i] - eta * sigma_w * W[j * n + i])
                for j in range(l) for i in range(n)]
     shrink = []
     for i in range(n):
