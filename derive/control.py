@@ -86,7 +86,9 @@ class ControlLaw:
 
 
 def clip(x, low, high):
-    return sp.Min(sp.Max(x, low), high)
+    # evaluate=False: sympy's Min/Max otherwise query assumptions on the whole expression,
+    # which takes seconds per call on a controller's terms.
+    return sp.Min(sp.Max(x, low, evaluate=False), high, evaluate=False)
 
 
 def wrap_law(law: ControlLaw, sym: ControlSymbols, torque_limits, default_dt: float) -> ControlLaw:

@@ -72,16 +72,24 @@ class CPrinter(C99CodePrinter):
     def _print_IsFinite(self, expr):
         return f"isfinite({self._print(expr.args[0])})"
 
+    def _print_BooleanTrue(self, expr):
+        return "1"
+
+    def _print_BooleanFalse(self, expr):
+        return "0"
+
     def _print_Pow(self, expr):
         base, exponent = expr.args
         if exponent == sp.Rational(1, 2):
             return f"{self.macro}_SQRT({self._print(base)})"
         if exponent.is_Integer and 1 < abs(exponent) <= 4:
+            # Parenthesised: sympy's Mul printer takes a Pow for a tight-binding atom, and
+            # would print x/(y*y) as x/y*y.
             b = self.parenthesize(base, 100)
             product = "*".join([b] * abs(int(exponent)))
-            return product if exponent > 0 else f"{self.macro}_R(1.0)/({product})"
+            return f"({product})" if exponent > 0 else f"({self.macro}_R(1.0)/({product}))"
         if exponent == -1:
-            return f"{self.macro}_R(1.0)/{self.parenthesize(base, 100)}"
+            return f"({self.macro}_R(1.0)/{self.parenthesize(base, 100)})"
         return f"{self.macro}_POW({self._print(base)}, {self._print(exponent)})"
 
 
@@ -120,8 +128,13 @@ class PythonPrinter(PythonCodePrinter):
         if exponent == sp.Rational(1, 2):
             return f"sqrt({self._print(base)})"
         if exponent == -1:
-            return f"1.0/{self.parenthesize(base, 100)}"
-        return f"{self.parenthesize(base, 100)}**{self._print(exponent)}"
+            return f"(1.0/{self.parenthesize(base, 100)})"
+        if exponent.is_Integer:
+            power = str(int(exponent))
+        else:
+            power = self._print(exponent)
+            power = power if exponent.is_Atom else f"({power})"
+        return f"{self.parenthesize(base, 100)}**{power}"
 
     def _print_Min(self, expr):
         return _nest("_fmin", [self._print(a) for a in expr.args])

@@ -107,3 +107,50 @@ def relative_error(actual, expected) -> float:
     actual, expected = np.asarray(actual, float), np.asarray(expected, float)
     scale = max(float(np.max(np.abs(expected))), 1e-12)
     return float(np.max(np.abs(actual - expected)) / scale)
+
+
+class CControl:
+    """The generated controllers of one robot (C, double) through ctypes.  Structs hold
+    only <name>_real members, so each is passed as a flat buffer in field order."""
+
+    def __init__(self, generated: Generated, flags=()):
+        self.generated = generated
+        source = generated.folder / f"{generated.name}_control.c"
+        library = generated.folder / f"lib{generated.name}_control.so"
+        compile_shared([source], library, flags)
+        self.library = ctypes.CDLL(str(library))
+        self.specs = {p.spec.name: p.spec for p in generated.result.control_programs}
+
+    def call(self, function_name, *args):
+        """Python-API semantics: returns the outputs (dicts for structs, arrays otherwise)."""
+        spec = self.specs[function_name]
+        c_function = getattr(self.library, f"{self.generated.name}_{function_name}")
+        c_function.restype = None
+        pointer = ctypes.POINTER(ctypes.c_double)
+        buffers, c_args = {}, []
+        for arg, value in zip(spec.inputs, args):
+            if arg.shape == () and not arg.fields:
+                c_args.append(ctypes.c_double(float(value)))
+                continue
+            flat = (np.concatenate([np.ravel(value[f.name]) for f in arg.fields]) if arg.fields
+                    else np.ravel(value)).astype(np.float64)
+            buffers[arg.name] = np.ascontiguousarray(flat)
+            c_args.append(buffers[arg.name].ctypes.data_as(pointer))
+        for arg in spec.outputs:
+            if arg.name not in buffers:
+                buffers[arg.name] = np.full(arg.size, np.nan)
+                c_args.append(buffers[arg.name].ctypes.data_as(pointer))
+        c_function(*c_args)
+        results = [_unflatten(arg, buffers[arg.name]) for arg in spec.outputs]
+        return results[0] if len(results) == 1 else tuple(results)
+
+
+def _unflatten(arg, flat):
+    if not arg.fields:
+        return flat.reshape(arg.shape) if arg.shape else float(flat[0])
+    out, start = {}, 0
+    for f in arg.fields:
+        chunk = flat[start:start + f.size]
+        out[f.name] = chunk.reshape(f.shape).copy() if f.shape else float(chunk[0])
+        start += f.size
+    return out

@@ -176,10 +176,10 @@ void paper_arm_forward_dynamics(const paper_arm_real *q, const paper_arm_real *d
     const paper_arm_real t2 = PAPER_ARM_R(0.113)*t1 + PAPER_ARM_R(0.016880000000000003);
     const paper_arm_real t3 = PAPER_ARM_R(0.226)*t1 + PAPER_ARM_R(0.020161633);
     const paper_arm_real t4 = t3 + PAPER_ARM_R(0.0003175);
-    const paper_arm_real t5 = PAPER_ARM_R(1.0)/t4;
+    const paper_arm_real t5 = (PAPER_ARM_R(1.0)/t4);
     const paper_arm_real t6 = t2*t5;
     const paper_arm_real t7 = t2*t6 + PAPER_ARM_R(-0.016880000000000003);
-    const paper_arm_real t8 = PAPER_ARM_R(1.0)/t7;
+    const paper_arm_real t8 = (PAPER_ARM_R(1.0)/t7);
     const paper_arm_real t9 = PAPER_ARM_SIN(q1);
     const paper_arm_real t10 = PAPER_ARM_SIN(q0);
     const paper_arm_real t11 = PAPER_ARM_R(9.8)*t10;
@@ -284,14 +284,14 @@ void paper_arm_inverse_kinematics(const paper_arm_real *target, paper_arm_real *
     const paper_arm_real target0 = target[0];
     const paper_arm_real target1 = target[1];
     const paper_arm_real t0 = PAPER_ARM_ATAN2(target1, target0);
-    const paper_arm_real t1 = PAPER_ARM_R(11.061946902654867)*target0*target0 + PAPER_ARM_R(11.061946902654867)*target1*target1 + PAPER_ARM_R(-1.9111615044247787);
+    const paper_arm_real t1 = PAPER_ARM_R(11.061946902654867)*(target0*target0) + PAPER_ARM_R(11.061946902654867)*(target1*target1) + PAPER_ARM_R(-1.9111615044247787);
     const paper_arm_real t2 = PAPER_ARM_FMIN(PAPER_ARM_R(1.0), PAPER_ARM_FMAX(PAPER_ARM_R(-1.0), t1));
-    const paper_arm_real t3 = PAPER_ARM_R(0.4)*PAPER_ARM_SQRT(PAPER_ARM_R(1.0) - t2*t2);
+    const paper_arm_real t3 = PAPER_ARM_R(0.4)*PAPER_ARM_SQRT(PAPER_ARM_R(1.0) - (t2*t2));
     const paper_arm_real t4 = PAPER_ARM_R(0.4)*t2 + PAPER_ARM_R(0.113);
     const paper_arm_real t5 = PAPER_ARM_ACOS(t2);
     out[0] = t0 - PAPER_ARM_ATAN2(t3, t4);
     out[1] = t5;
     out[2] = t0 - PAPER_ARM_ATAN2(-t3, t4);
     out[3] = -t5;
-    out[4] = PAPER_ARM_R(1.0) - t1*t1;
+    out[4] = PAPER_ARM_R(1.0) - (t1*t1);
 }

@@ -196,10 +196,10 @@ def forward_dynamics(q, dq, tau):
     t2 = 0.113*t1 + 0.016880000000000003
     t3 = 0.226*t1 + 0.020161633
     t4 = t3 + 0.0003175
-    t5 = 1.0/t4
+    t5 = (1.0/t4)
     t6 = t2*t5
     t7 = t2*t6 - 0.016880000000000003
-    t8 = 1.0/t7
+    t8 = (1.0/t7)
     t9 = sin(q1)
     t10 = sin(q0)
     t11 = 9.8*t10
@@ -299,9 +299,9 @@ def inverse_kinematics(target):
         return _batched(inverse_kinematics, target)
     target0, target1 = _floats('target', target, 2)
     t0 = atan2(target1, target0)
-    t1 = 11.061946902654867*target0**2.0 + 11.061946902654867*target1**2.0 - 1.9111615044247787
+    t1 = 11.061946902654867*target0**2 + 11.061946902654867*target1**2 - 1.9111615044247787
     t2 = _fmin(1.0, _fmax(-1.0, t1))
-    t3 = 0.4*sqrt(1.0 - t2**2.0)
+    t3 = 0.4*sqrt(1.0 - t2**2)
     t4 = 0.4*t2 + 0.113
     t5 = acos(t2)
-    return np.array([t0 - atan2(t3, t4), t5, t0 - atan2(-t3, t4), -t5, 1.0 - t1**2.0])
+    return np.array([t0 - atan2(t3, t4), t5, t0 - atan2(-t3, t4), -t5, 1.0 - t1**2])

@@ -199,11 +199,11 @@ void paper_arm_table1_forward_dynamics(const paper_arm_table1_real *q, const pap
     const paper_arm_table1_real t25 = PAPER_ARM_TABLE1_R(0.05494)*t6;
     const paper_arm_table1_real t26 = PAPER_ARM_TABLE1_R(0.382)*t25 + PAPER_ARM_TABLE1_R(0.024489337000000003);
     const paper_arm_table1_real t27 = t26 + PAPER_ARM_TABLE1_R(0.00031750000000000013);
-    const paper_arm_table1_real t28 = PAPER_ARM_TABLE1_R(1.0)/t27;
+    const paper_arm_table1_real t28 = (PAPER_ARM_TABLE1_R(1.0)/t27);
     const paper_arm_table1_real t29 = PAPER_ARM_TABLE1_R(0.191)*t25 + PAPER_ARM_TABLE1_R(0.01511372);
     const paper_arm_table1_real t30 = t28*t29;
     const paper_arm_table1_real t31 = t29*t30 + PAPER_ARM_TABLE1_R(-0.01511372);
-    const paper_arm_table1_real t32 = PAPER_ARM_TABLE1_R(1.0)/t31;
+    const paper_arm_table1_real t32 = (PAPER_ARM_TABLE1_R(1.0)/t31);
     const paper_arm_table1_real t33 = PAPER_ARM_TABLE1_R(0.002)*dq1 + PAPER_ARM_TABLE1_R(0.01)*paper_arm_table1_sign(dq1);
     const paper_arm_table1_real t34 = t15 - t33 + tau1;
     const paper_arm_table1_real t35 = t24*t30 + t34;
@@ -284,14 +284,14 @@ void paper_arm_table1_inverse_kinematics(const paper_arm_table1_real *target, pa
     const paper_arm_table1_real target0 = target[0];
     const paper_arm_table1_real target1 = target[1];
     const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_ATAN2(target1, target0);
-    const paper_arm_table1_real t1 = PAPER_ARM_TABLE1_R(8.23207876452962)*target0*target0 + PAPER_ARM_TABLE1_R(8.23207876452962)*target1*target1 + PAPER_ARM_TABLE1_R(-1.1327751983930983);
+    const paper_arm_table1_real t1 = PAPER_ARM_TABLE1_R(8.23207876452962)*(target0*target0) + PAPER_ARM_TABLE1_R(8.23207876452962)*(target1*target1) + PAPER_ARM_TABLE1_R(-1.1327751983930983);
     const paper_arm_table1_real t2 = PAPER_ARM_TABLE1_FMIN(PAPER_ARM_TABLE1_R(1.0), PAPER_ARM_TABLE1_FMAX(PAPER_ARM_TABLE1_R(-1.0), t1));
-    const paper_arm_table1_real t3 = PAPER_ARM_TABLE1_R(0.318)*PAPER_ARM_TABLE1_SQRT(PAPER_ARM_TABLE1_R(1.0) - t2*t2);
+    const paper_arm_table1_real t3 = PAPER_ARM_TABLE1_R(0.318)*PAPER_ARM_TABLE1_SQRT(PAPER_ARM_TABLE1_R(1.0) - (t2*t2));
     const paper_arm_table1_real t4 = PAPER_ARM_TABLE1_R(0.318)*t2 + PAPER_ARM_TABLE1_R(0.191);
     const paper_arm_table1_real t5 = PAPER_ARM_TABLE1_ACOS(t2);
     out[0] = t0 - PAPER_ARM_TABLE1_ATAN2(t3, t4);
     out[1] = t5;
     out[2] = t0 - PAPER_ARM_TABLE1_ATAN2(-t3, t4);
     out[3] = -t5;
-    out[4] = PAPER_ARM_TABLE1_R(1.0) - t1*t1;
+    out[4] = PAPER_ARM_TABLE1_R(1.0) - (t1*t1);
 }

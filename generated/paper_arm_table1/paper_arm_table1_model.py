@@ -219,11 +219,11 @@ def forward_dynamics(q, dq, tau):
     t25 = 0.05494*t6
     t26 = 0.382*t25 + 0.024489337000000003
     t27 = t26 + 0.00031750000000000013
-    t28 = 1.0/t27
+    t28 = (1.0/t27)
     t29 = 0.191*t25 + 0.01511372
     t30 = t28*t29
     t31 = t29*t30 - 0.01511372
-    t32 = 1.0/t31
+    t32 = (1.0/t31)
     t33 = 0.002*dq1 + 0.01*_sign(dq1)
     t34 = t15 - t33 + tau1
     t35 = t24*t30 + t34
@@ -299,9 +299,9 @@ def inverse_kinematics(target):
         return _batched(inverse_kinematics, target)
     target0, target1 = _floats('target', target, 2)
     t0 = atan2(target1, target0)
-    t1 = 8.23207876452962*target0**2.0 + 8.23207876452962*target1**2.0 - 1.1327751983930983
+    t1 = 8.23207876452962*target0**2 + 8.23207876452962*target1**2 - 1.1327751983930983
     t2 = _fmin(1.0, _fmax(-1.0, t1))
-    t3 = 0.318*sqrt(1.0 - t2**2.0)
+    t3 = 0.318*sqrt(1.0 - t2**2)
     t4 = 0.318*t2 + 0.191
     t5 = acos(t2)
-    return np.array([t0 - atan2(t3, t4), t5, t0 - atan2(-t3, t4), -t5, 1.0 - t1**2.0])
+    return np.array([t0 - atan2(t3, t4), t5, t0 - atan2(-t3, t4), -t5, 1.0 - t1**2])

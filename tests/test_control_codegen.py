@@ -1,0 +1,69 @@
+"""Generated controllers: the C and the Python give the same torques, step by step, along a
+closed-loop run of Case A on the paper arm; the C builds cleanly in double and float."""
+import numpy as np
+import pytest
+
+from derive.robot import DEFAULT_ROBOT
+from harness import CControl, STRICT_FLAGS, import_by_path
+
+LAWS = ("bfasmc_nn", "fntsmc_leso", "ladrc", "computed_torque")
+
+
+@pytest.fixture(scope="module")
+def paper(generated_robots):
+    generated = generated_robots(DEFAULT_ROBOT)
+    control = import_by_path(generated.folder / "paper_arm_control.py", "paper_arm_control")
+    return generated, generated.python(), control, CControl(generated)
+
+
+def reference(t):
+    """Case A: q1r = sin(pi t), q2r = cos(pi t) [rad] and their derivatives."""
+    w = np.pi
+    return (np.array([np.sin(w * t), np.cos(w * t)]), np.array([w * np.cos(w * t), -w * np.sin(w * t)]),
+            np.array([-w * w * np.sin(w * t), -w * w * np.cos(w * t)]))
+
+
+def rk4(model, q, dq, tau, h):
+    def f(x):
+        return np.concatenate([x[2:], model.forward_dynamics(x[:2], x[2:], tau)])
+    x = np.concatenate([q, dq])
+    k1 = f(x); k2 = f(x + h / 2 * k1); k3 = f(x + h / 2 * k2); k4 = f(x + h * k3)
+    x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x[:2], x[2:]
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_c_and_python_controllers_give_the_same_torques(paper, law):
+    """Closed loop driven by the Python controller (RK4 plant, ZOH torque, seeded torque
+    noise); the C controller steps on the same measurements with its own state."""
+    _, model, control, c = paper
+    params = getattr(control, f"{law}_init")()
+    c_params = c.call(f"{law}_init")
+    for key in params:
+        np.testing.assert_array_equal(np.asarray(params[key]), np.asarray(c_params[key]))
+    dt = params["dt"]
+    rng = np.random.default_rng(3)
+    q, dq = np.radians([2.8, 2.8]), np.zeros(2)
+    state_py = getattr(control, f"{law}_reset")(params, q, dq)
+    state_c = c.call(f"{law}_reset", params, q, dq)
+    worst = 0.0
+    for k in range(2000):
+        t = k * dt
+        qr, dqr, ddqr = reference(t)
+        state_py, tau_py = getattr(control, f"{law}_step")(params, state_py, t, q, dq, qr, dqr, ddqr)
+        state_c, tau_c = c.call(f"{law}_step", params, state_c, t, q, dq, qr, dqr, ddqr)
+        worst = max(worst, float(np.max(np.abs(tau_py - tau_c))))
+        q, dq = rk4(model, q, dq, tau_py + rng.normal(0, 0.15, 2), dt)
+    assert worst <= 1e-10, f"{law}: max |tau_python - tau_c| = {worst:.3e} N m"
+    for key in state_py:
+        np.testing.assert_allclose(np.asarray(state_c[key]), np.asarray(state_py[key]), rtol=1e-9, atol=1e-9)
+
+
+def test_control_c_compiles_warning_free(paper, tmp_path):
+    import subprocess
+    generated = paper[0]
+    source = generated.folder / "paper_arm_control.c"
+    for define in ([], ["-DPAPER_ARM_USE_FLOAT"]):
+        result = subprocess.run(["gcc", *STRICT_FLAGS, *define, "-c", str(source), "-o", str(tmp_path / "c.o")],
+                                capture_output=True, text=True)
+        assert result.returncode == 0 and not result.stderr, result.stderr
