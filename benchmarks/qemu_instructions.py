@@ -1,0 +1,79 @@
+"""Instructions per control step on a Cortex-M4F (QEMU mps2-an386, float build): the paper
+arm's BFASMC-NN step plus its forward dynamics, and each model function alone.  QEMU is not
+cycle-accurate, but its count of executed instructions is deterministic, so it serves as a
+regression figure.
+
+    python benchmarks/qemu_instructions.py
+"""
+from __future__ import annotations
+
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tests" / "embedded"))
+import firmware  # noqa: E402
+import qemu  # noqa: E402
+from derive.codegen import write_files  # noqa: E402
+from derive.pipeline import run  # noqa: E402
+from derive.robot import DEFAULT_ROBOT, load_robot  # noqa: E402
+
+SINGLE = r"""
+#include "paper_arm_model.h"
+__attribute__((noinline)) void talon_step_begin(void) { __asm__ volatile (""); }
+__attribute__((noinline)) void talon_step_end(void) { __asm__ volatile (""); }
+int main(void)
+{
+    volatile paper_arm_real q[2] = {0.3F, 0.7F}, dq[2] = {0.2F, -0.4F}, u[2] = {0.5F, -0.1F};
+    paper_arm_real qq[2] = {q[0], q[1]}, dd[2] = {dq[0], dq[1]}, uu[2] = {u[0], u[1]}, out[16];
+    int k;
+    for (k = 0; k < 3; ++k) {
+        talon_step_begin();
+        FUNCTION;
+        talon_step_end();
+    }
+    {
+        volatile paper_arm_real sink = out[0];   /* keeps the calls */
+        (void)sink;
+    }
+    return 0;
+}
+"""
+CALLS = {"mass_matrix": "paper_arm_mass_matrix(qq, out)",
+         "gravity_torque": "paper_arm_gravity_torque(qq, out)",
+         "inverse_dynamics": "paper_arm_inverse_dynamics(qq, dd, uu, out)",
+         "forward_dynamics": "paper_arm_forward_dynamics(qq, dd, uu, out)"}
+
+
+def count(elf: Path, folder: Path) -> int:
+    trace = folder / "trace.log"
+    qemu.run(elf, trace)
+    counts = qemu.instructions_between(trace, qemu.symbol_address(elf, "talon_step_begin"),
+                                       qemu.symbol_address(elf, "talon_step_end"))
+    return int(np.median(counts[1:] if len(counts) > 1 else counts))
+
+
+def main() -> None:
+    if qemu.available():
+        sys.exit(f"missing: {qemu.available()}")
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        write_files(run(load_robot(DEFAULT_ROBOT)).files, folder)
+        define = ["-DPAPER_ARM_USE_FLOAT"]
+        print("paper arm, float, Cortex-M4F (QEMU mps2-an386), instructions per call (median)")
+        for name, call in CALLS.items():
+            main_c = folder / f"{name}.c"
+            main_c.write_text(SINGLE.replace("FUNCTION", call))
+            elf = qemu.build([main_c, folder / "paper_arm_model.c"], [folder], folder / f"{name}.elf", define)
+            print(f"  {name:<34} {count(elf, folder):>6}")
+        main_c = firmware.write_main(folder, steps=6)
+        elf = qemu.build([main_c, folder / "paper_arm_model.c", folder / "paper_arm_control.c"], [folder],
+                         folder / "step.elf", define)
+        print(f"  {'bfasmc_nn_step + forward_dynamics':<34} {count(elf, folder):>6}")
+
+
+if __name__ == "__main__":
+    main()
