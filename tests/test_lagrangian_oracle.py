@@ -1,0 +1,95 @@
+"""derive/dynamics.py against closed forms and the naive expanded Lagrangian (derive/lagrangian.py).
+
+* The paper arm with every parameter a symbol: M, C, G from Dynamics (composite inertias,
+  Echeandia-Wensing Coriolis, subtree first moments) and from the expanded Lagrangian are
+  both exactly the paper's eqs. (10)-(12), typos corrected.
+* Two 3-joint arms with twists, offsets, off-axis centres of mass and full inertias (one per
+  DH convention): the oracle and the generated Python agree numerically.
+"""
+import numpy as np
+import pytest
+import sympy as sp
+
+from derive.dynamics import Dynamics
+from derive.kinematics import joint_symbols
+from derive.lagrangian import expanded_lagrangian
+from derive.robot import load_robot
+from derive.symbolic import Chain, Graph, Link, add_point_mass, body_from_com, chain_from_robot
+from harness import ROOT, relative_error
+
+l1, l2, c1, c2, m1, m2, me, I1, I2, g = sp.symbols("l1 l2 c1 c2 m1 m2 me I1 I2 g", positive=True)
+q, dq = joint_symbols(2, "q"), joint_symbols(2, "dq")   # the paper's q1, q2 are q0, q1 here
+
+
+def symbolic_paper_arm() -> Chain:
+    """Standard DH, a_i = l_i, frame i at the distal end of link i, so the com of link i is at
+    x = c_i - l_i; the payload me is a point mass at the origin of frame 2."""
+    def link(length, body):
+        zero = sp.Integer(0)
+        return Link(length, zero, zero, zero, body, zero, zero)
+
+    def body(m, length, c, inertia):
+        return body_from_com(m, [c - length, 0, 0], sp.diag(inertia, inertia, inertia).tolist())
+
+    identity = tuple(tuple(row) for row in sp.eye(3).tolist())
+    return Chain("paper_arm", "standard", (sp.Integer(0), -g, sp.Integer(0)),
+                 (link(l1, body(m1, l1, c1, I1)),
+                  link(l2, add_point_mass(body(m2, l2, c2, I2), me, [0, 0, 0]))),
+                 identity, (sp.Integer(0),) * 3)
+
+
+def closed_form():
+    """Eqs. (10)-(12) of the paper with q1 -> q0, q2 -> q1."""
+    C1, C2, S2, C12 = sp.cos(q[0]), sp.cos(q[1]), sp.sin(q[1]), sp.cos(q[0] + q[1])
+    M12 = I2 + m2 * (c2**2 + l1 * c2 * C2) + me * (l2**2 + l1 * l2 * C2)
+    M = sp.Matrix([[I1 + m1 * c1**2 + I2 + m2 * (l1**2 + c2**2 + 2 * l1 * c2 * C2)
+                    + me * (l1**2 + l2**2 + 2 * l1 * l2 * C2), M12],
+                   [M12, I2 + m2 * c2**2 + me * l2**2]])
+    h = (m2 * l1 * c2 + me * l1 * l2) * S2
+    C = sp.Matrix([[-h * dq[1], -h * (dq[0] + dq[1])], [h * dq[0], 0]])
+    G = sp.Matrix([g * (m1 * c1 * C1 + m2 * (l1 * C1 + c2 * C12) + me * (l1 * C1 + l2 * C12)),
+                   g * (m2 * c2 + me * l2) * C12])
+    return M, C, G
+
+
+def derived_by_dynamics(chain):
+    graph = Graph()
+    dyn = Dynamics(graph, chain, q)
+    M, C, G = dyn.mass_matrix(), dyn.coriolis_matrix(dq), dyn.gravity_torque()
+    expand = np.vectorize(graph.expand, otypes=[object])
+    return sp.Matrix(expand(M)), sp.Matrix(expand(C)), sp.Matrix(expand(G))
+
+
+def assert_exactly_equal(derived, expected, name):
+    for (i, j), e in np.ndenumerate(np.array(expected.tolist(), dtype=object)):
+        difference = sp.simplify(derived[i, j] - e)
+        assert difference == 0, f"{name}[{i}][{j}]: derived - closed form = {difference}"
+
+
+@pytest.mark.parametrize("method", [derived_by_dynamics,
+                                    lambda chain: expanded_lagrangian(chain, q, dq)],
+                         ids=["dynamics", "expanded_lagrangian"])
+def test_paper_arm_closed_form_is_reproduced_exactly(method):
+    derived = method(symbolic_paper_arm())
+    for name, d, e in zip("MCG", derived, closed_form()):
+        assert d.shape == e.shape, name
+        assert_exactly_equal(d, e, name)
+
+
+CHAIN3 = [ROOT / "tests" / "robots" / f"chain3_{dh}.yaml" for dh in ("standard", "modified")]
+
+
+@pytest.mark.parametrize("path", CHAIN3, ids=[p.stem for p in CHAIN3])
+def test_chain3_oracle_matches_generated_python(path, generated_robots):
+    chain = chain_from_robot(load_robot(path))
+    qs, dqs = joint_symbols(3, "q"), joint_symbols(3, "dq")
+    oracle = sp.lambdify([qs, dqs], expanded_lagrangian(chain, qs, dqs))
+    model = generated_robots(path).python()
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        x, v = rng.uniform(-np.pi, np.pi, 3), rng.uniform(-2, 2, 3)
+        M, C, G = (np.asarray(a, float) for a in oracle(x, v))
+        generated = model.mass_matrix(x), model.coriolis_matrix(x, v), model.gravity_torque(x)
+        for name, actual, expected in zip("MCG", generated, (M, C, G.ravel())):
+            error = relative_error(actual, expected)
+            assert error <= 1e-10, f"{name} at q = {x}, dq = {v}: relative error {error:.3g}"
