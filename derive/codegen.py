@@ -14,6 +14,7 @@ from pathlib import Path
 import casadi
 import jinja2
 import sympy as sp
+from sympy.logic.boolalg import Boolean
 
 from . import __version__
 from .printers import CPrinter, PythonPrinter
@@ -148,8 +149,8 @@ def function_context(name: str, program: Program, c: CPrinter, py: PythonPrinter
         "unused_inputs": [a.name for a in spec.inputs if a.name not in used_inputs
                           and a.name not in output_names],
         "unpack": unpack,
-        "temporaries": [{"symbol": s.name, "c": c.doprint(e), "py": py.doprint(e)}
-                        for s, e in program.temporaries],
+        "temporaries": [{"symbol": s.name, "c_type": "int" if isinstance(e, Boolean) else real,
+                         "c": c.doprint(e), "py": py.doprint(e)} for s, e in program.temporaries],
         "assignments": assignments,
     }
 
@@ -204,9 +205,12 @@ def render_module(name: str, module: str, module_doc: str, programs: list[Progra
         "structs": struct_definitions(name, programs), "extra_header": extra_header,
         "guard": f"{base.upper()}_H", "header": f"{base}.h", "module_doc": module_doc,
         "uses_sign": _uses(programs, sp.sign),
-        "math_functions": sorted({(m, m.lower()) for m in CPrinter.FUNCTIONS.values()}
-                                 | {("POW", "pow"), ("FMIN", "fmin"), ("FMAX", "fmax")}),
     }
+    c_code = "\n".join(t["c"] for f in functions for t in f["temporaries"]) + "\n".join(
+        a["c"] for f in functions for a in f["assignments"])
+    # only the libm macros the code uses: unused macros are warnings for some firmware builds
+    context["math_functions"] = [(m, m.lower()) for m in sorted(set(CPrinter.FUNCTIONS.values()) | {"POW", "FMIN", "FMAX"})
+                                 if f"{NAME}_{m}(" in c_code]
     env = environment()
     files = {}
     for template, suffix, what in (("c/header.jinja", ".h", "C header"), ("c/source.jinja", ".c", "C source"),

@@ -44,7 +44,11 @@ BFASMC-NN
      eta = 20 (both are parameters) [REC, 4.4].  W(0) = 0 [4.4].
   9. Weight update W <- W + dt (-eta Phi s^T - eta sigma_w W), sigma_w = 0, then each column
      projected to norm <= W_max = 10 N m [REC, 3.3, 4.4].  The plain gradient law on s, not the
-     Lyapunov-exact D s (which stalls when e' is small) [4.4].
+     Lyapunov-exact D s (which stalls when e' is small) [4.4].  The weights learn in both
+     phases, as eq. (21) has it (learn_after_switch = 0).  Option learn_after_switch = 1
+     (joint i's column learns only after t_bar_i) is not in the paper or controllers.md: on
+     Case A the default lets the weights learn during the 0.95 rad reaching transient, far
+     from the origin, and Gamma_hat is then about 10 N m near it (tests/test_laws.py).
  10. Optional linear reaching term -DeltaM K_s s, K_s = 0 (off): not in the paper [7].
  11. Order in a sample: tau from the current W and k_hat, then the updates [6.3].
 
@@ -75,12 +79,16 @@ Computed torque (not in the paper; a reference)
      Kp = wn^2, Kd = 2 zeta wn, wn = 50 rad/s, zeta = 1.
 
 Sample time: the wrapper's dt; controllers.md recommends 1e-4 s for every law [6.1].
+
+Intermediates (s, the RBF basis, the ESO correction, ...) are bound in ``graph`` like the
+dynamics' (so a law is lowered with the graph it was built on); nothing that contains
+``sym.tau_sat`` is bound, so that the wrapper's substitution reaches it.
 """
 from __future__ import annotations
 
 import sympy as sp
 
-from .control import ControlLaw, ControlSymbols, Field, clip
+from .control import ControlLaw, ControlSymbols, Field
 
 #: The wrapper's sample-time symbol (``wrapped.param("dt")[0]``).
 DT = sp.Symbol("p_dt_0", real=True)
@@ -91,14 +99,22 @@ BARRIER_MARGIN = 1e-3
 EXP_CLIP = 10
 
 
-def tau_max_symbol(i: int) -> sp.Symbol:
-    """The wrapper's torque limit of joint i (``wrapped.param("tau_max")[i]``)."""
-    return sp.Symbol(f"p_tau_max_{i}", real=True)
-
-
 def sig(x, a):
     """sig^a(x) = |x|^a sign(x); finite for a >= 0 (0^0 = 1 is multiplied by sign(0) = 0)."""
     return sp.Abs(x) ** a * sp.sign(x)
+
+
+def _min(*args):
+    # evaluate=False: sympy would otherwise compare large arguments symbolically (slow)
+    return sp.Min(*args, evaluate=False)
+
+
+def _max(*args):
+    return sp.Max(*args, evaluate=False)
+
+
+def _clip(x, low, high):
+    return _min(_max(x, low), high)
 
 
 def _on(flag):
@@ -132,22 +148,23 @@ def _eso_fields(sym: ControlSymbols) -> list[Field]:
                   "this sample [rad/s^2]", reset=(0,) * n)]
 
 
-def _eso_correct(law: ControlLaw, sym: ControlSymbols):
+def _eso_correct(law: ControlLaw, sym: ControlSymbols, g):
     """The ESO estimates of this sample: the stored prediction corrected with y = q,
     gains of the current form with the triple observer pole at exp(-wo dt)."""
     z, wo = law.state_of("z"), law.param("wo")
     corrected = []
     for i in range(sym.n):
         zp = z[3 * i:3 * i + 3]
-        bz = sp.exp(-wo[i] * DT)
+        bz = g.let(sp.exp(-wo[i] * DT))
         gains = (1 - bz ** 3, 3 * (1 - bz) ** 2 * (1 + bz) / (2 * DT), (1 - bz) ** 3 / DT ** 2)
-        innovation = sym.q[i] - zp[0]
-        corrected.append([zp[k] + gains[k] * innovation for k in range(3)])
+        innovation = g.let(sym.q[i] - zp[0])
+        corrected.append([g.let(zp[k] + gains[k] * innovation) for k in range(3)])
     return corrected
 
 
 def _eso_predict(law: ControlLaw, sym: ControlSymbols, corrected) -> list:
-    """Prior of the next sample: ZOH double integrator driven by the saturated torque."""
+    """Prior of the next sample: ZOH double integrator driven by the saturated torque.
+    (Not bound in the graph: the wrapper substitutes sym.tau_sat in these expressions.)"""
     b0, out = law.param("b0"), []
     for i, (z1, z2, z3) in enumerate(corrected):
         u = sym.tau_sat[i]
@@ -177,7 +194,7 @@ def bfasmc_nn(chain, graph, dyn, sym: ControlSymbols, nodes: int = 20) -> Contro
                 "1 = regularised exact e'/(lam max(rho, rho_min)) (A) [-]"),
         _scalar("rho_min", 1e-2, "option A: floor of rho(e') [(rad/s)^(gam-1)]"),
         _scalar("psi_max", 200.0, "option A: clip of psi [rad/s^2]"),
-        _vector("k_s", n, 0.0, "optional linear reaching term -dM K_s s, 0 = off (not in the paper) [s^-2]"),
+        _vector("k_s", n, 0.0, "optional linear reaching term -dM K_s s, 0 = off (not in the paper) [1/s^2]"),
         _vector("delta", n, 1.0, "reaching-phase adaptation rate delta [N m/(rad s)]"),
         _vector("alpha", n, 1.0, "reaching-phase exponential rate alpha [1/rad]"),
         _vector("L", n, 0.1, "barrier-function gain L [N m]"),
@@ -189,9 +206,10 @@ def bfasmc_nn(chain, graph, dyn, sym: ControlSymbols, nodes: int = 20) -> Contro
         Field("x_scale", (2 * n,), "RBF input scale: x = [e; e'] ./ x_scale [rad, rad/s]",
               (0.5,) * n + (1.0,) * n),
         _scalar("eta", 20.0, "RBF learning rate eta [N m/(rad s)]"),
-        _scalar("sigma_w", 0.0, "sigma-modification of the weight update [rad]"),
+        _scalar("sigma_w", 0.0, "sigma-modification of the weight update [rad/(N m)]"),
         _scalar("w_max", 10.0, "projection bound on each weight column's norm, > 0 [N m]"),
-        _scalar("nn_freeze", 0, "1 = hold joint i's weight column while its torque is saturated [-]"),
+        _scalar("learn_after_switch", 0, "0 = the weights learn in both phases (eq. (21)), "
+                "1 = joint i's column learns only after its switch t_bar_i [-]"),
     ]
     law.state = [
         Field("W", (l, n), "RBF weights W_hat (node, joint), row-major [N m]", reset=(0,) * (l * n)),
@@ -210,49 +228,54 @@ def bfasmc_nn(chain, graph, dyn, sym: ControlSymbols, nodes: int = 20) -> Contro
     psi_mode, rho_min, psi_max = p("psi_mode")[0], p("rho_min")[0], p("psi_max")[0]
     centres, b, x_scale = p("centres"), p("rbf_width")[0], p("x_scale")
     eta, sigma_w, w_max = p("eta")[0], p("sigma_w")[0], p("w_max")[0]
-    freeze = p("nn_freeze")[0]
+    learn_after = p("learn_after_switch")[0]
     W, k_hat, phase = law.state_of("W"), law.state_of("k_hat"), law.state_of("phase")
     t_bar, violations = law.state_of("t_bar"), law.state_of("violations")
 
+    g = graph
     e, de = _errors(sym)
-    s = [e[i] + lam[i] * sp.Abs(de[i]) ** gam[i] * sp.tanh(de[i]) for i in range(n)]
+    s = [g.let(e[i] + lam[i] * sp.Abs(de[i]) ** gam[i] * sp.tanh(de[i])) for i in range(n)]
 
-    # RBF network: Gamma_hat = W^T Phi(x)
-    x = [v / scale for v, scale in zip(e + de, x_scale)]
-    basis = [sp.exp(-sum((xd - c) ** 2 for xd in x) / (2 * b ** 2)) for c in centres]
-    gamma_hat = [sum(W[j * n + i] * basis[j] for j in range(l)) for i in range(n)]
+    # RBF network: Gamma_hat = W^T Phi(x), x = [e; e'] ./ x_scale
+    x = [g.let(v / scale) for v, scale in zip(e + de, x_scale)]
+    basis = [g.let(sp.exp(-sp.Add(*[(xd - c) ** 2 for xd in x]) / (2 * b ** 2))) for c in centres]
+    gamma_hat = [g.let(sp.Add(*[W[j * n + i] * basis[j] for j in range(l)])) for i in range(n)]
 
     tau, k_next, phase_next, t_bar_next, viol_next, k_force = [], [], [], [], [], []
     for i in range(n):
-        th = sp.tanh(de[i])
+        th = g.let(sp.tanh(de[i]))
         psi_b = sig(de[i], 2 - gam[i]) / (lam[i] * gam[i])
         rho = gam[i] * sp.Abs(de[i]) ** (gam[i] - 1) * sp.Abs(th) + sp.Abs(de[i]) ** gam[i] * (1 - th ** 2)
-        psi_a = clip(de[i] / (lam[i] * sp.Max(rho, rho_min)), -psi_max, psi_max)
-        psi = sp.Piecewise((psi_a, _on(psi_mode)), (psi_b, True))
+        psi_a = _clip(de[i] / (lam[i] * _max(rho, rho_min)), -psi_max, psi_max)
+        psi = g.let(sp.Piecewise((psi_a, _on(psi_mode)), (psi_b, True)))
 
-        abs_s = sp.Abs(s[i])
-        barrier = sp.Or(_on(phase[i]), abs_s <= eps[i] / 2)      # phase after this sample
-        a = sp.Min(abs_s, (1 - BARRIER_MARGIN) * eps[i])
-        k = sp.Piecewise((L[i] * a / (eps[i] - a), barrier), (k_hat[i], True))
-        sw = sp.Piecewise((sp.sign(s[i]), barrier), (sp.tanh(s[i] / (phi_frac[i] * eps[i])), True))
+        abs_s = g.let(sp.Abs(s[i]))
+        # the phase after this sample: latched, entered at the first |s| <= eps/2
+        phase_now = g.let(sp.Piecewise((1, sp.Or(_on(phase[i]), abs_s <= eps[i] / 2)), (0, True)))
+        barrier = _on(phase_now)
+        a = g.let(_min(abs_s, (1 - BARRIER_MARGIN) * eps[i]))
+        k = g.let(sp.Piecewise((L[i] * a / (eps[i] - a), barrier), (k_hat[i], True)))
+        sw = g.let(sp.Piecewise((sp.sign(s[i]), barrier), (sp.tanh(s[i] / (phi_frac[i] * eps[i])), True)))
         tau.append(dm[i] * (sym.ddqr[i] - psi - ks[i] * s[i]) + gamma_hat[i] - k * sw)
 
-        growth = delta[i] * sp.exp(alpha[i] * sp.Min(abs_s, EXP_CLIP)) * abs_s
+        growth = delta[i] * sp.exp(alpha[i] * _min(abs_s, EXP_CLIP)) * abs_s
         k_next.append(k_hat[i] + DT * sp.Piecewise((0, barrier), (growth, True)))
-        phase_next.append(sp.Piecewise((1, barrier), (0, True)))
+        phase_next.append(phase_now)
         t_bar_next.append(sp.Piecewise((sym.t, sp.And(sp.Not(_on(phase[i])), barrier)), (t_bar[i], True)))
         viol_next.append(violations[i] + sp.Piecewise((1, sp.And(barrier, abs_s >= eps[i])), (0, True)))
         k_force.append(k)
 
-    # W <- W + dt (-eta Phi s^T - eta sigma_w W), then each column's norm limited to w_max
-    learning = [sp.Piecewise((0, sp.And(_on(freeze), sp.Ne(sym.tau_sat[i], tau[i]))), (1, True))
+    # W <- W + dt (-eta Phi s^T - eta sigma_w W), then each column's norm limited to w_max;
+    # with learn_after_switch = 1, joint i's column learns only in its barrier phase
+    learning = [g.let(sp.Piecewise((0, sp.And(_on(learn_after), sp.Not(_on(phase_next[i])))), (1, True)))
                 for i in range(n)]
-    stepped = [W[j * n + i] + learning[i] * DT * (-eta * basis[j] * s[i] - eta * sigma_w * W[j * n + i])
+    stepped = [g.let(W[j * n + i]
+                     + learning[i] * DT * (-eta * basis[j] * s[i] - eta * sigma_w * W[j * n + i]))
                for j in range(l) for i in range(n)]
     shrink = []
     for i in range(n):
-        norm = sp.sqrt(sum(stepped[j * n + i] ** 2 for j in range(l)))
-        shrink.append(w_max / sp.Max(norm, w_max))
+        norm = g.let(sp.sqrt(sp.Add(*[stepped[j * n + i] ** 2 for j in range(l)])))
+        shrink.append(g.let(w_max / _max(norm, w_max)))
     W_next = [stepped[j * n + i] * shrink[i] for j in range(l) for i in range(n)]
 
     law.tau = tau
@@ -275,7 +298,7 @@ def fntsmc_leso(chain, graph, dyn, sym: ControlSymbols) -> ControlLaw:
     law.params = [
         _vector("beta1", n, 0.05, "surface gain beta1 [rad^(1-gamma1) s^gamma1]"),
         _vector("gamma1", n, 1.5, "surface exponent gamma1, 1 < gamma1 < 2 [-]"),
-        _vector("k1", n, 1000.0, "linear reaching gain k1 [s^-2 per rad of s]"),
+        _vector("k1", n, 1000.0, "linear reaching gain k1 [1/s^2]"),
         _vector("k2", n, 200.0, "terminal reaching gain k2 [rad^(1-rho) s^-2]"),
         _vector("rho", n, 0.5, "terminal reaching exponent rho, 0 < rho < 1 [-]"),
         _vector("b0", n, 60.0, "nominal input gain b0 [rad/(s^2 N m)]"),
@@ -288,12 +311,13 @@ def fntsmc_leso(chain, graph, dyn, sym: ControlSymbols) -> ControlLaw:
     beta1, gamma1, k1, k2, rho, b0 = p("beta1"), p("gamma1"), p("k1"), p("k2"), p("rho"), p("b0")
     use_z2 = _on(p("eso_velocity")[0])
 
-    z = _eso_correct(law, sym)
+    g = graph
+    z = _eso_correct(law, sym, g)
     e, measured = _errors(sym)
     tau, s_all = [], []
     for i in range(n):
-        de = sp.Piecewise((z[i][1] - sym.dqr[i], use_z2), (measured[i], True))
-        s = e[i] + beta1[i] * sig(de, gamma1[i])
+        de = g.let(sp.Piecewise((z[i][1] - sym.dqr[i], use_z2), (measured[i], True)))
+        s = g.let(e[i] + beta1[i] * sig(de, gamma1[i]))
         u0 = (sym.ddqr[i] - z[i][2] - sig(de, 2 - gamma1[i]) / (beta1[i] * gamma1[i])
               - k1[i] * s - k2[i] * sig(s, rho[i]))
         tau.append(u0 / b0[i])
@@ -327,12 +351,13 @@ def ladrc(chain, graph, dyn, sym: ControlSymbols) -> ControlLaw:
     wc, b0 = p("wc"), p("b0")
     setpoint, exact = _on(p("setpoint_form")[0]), _on(p("discrete_gains")[0])
 
-    z = _eso_correct(law, sym)
+    g = graph
+    z = _eso_correct(law, sym, g)
     tau = []
     for i in range(n):
-        zc = sp.exp(-wc[i] * DT)
-        kp = sp.Piecewise(((1 - zc) ** 2 / DT ** 2, exact), (wc[i] ** 2, True))
-        kd = sp.Piecewise(((1 - zc) * (3 + zc) / (2 * DT), exact), (2 * wc[i], True))
+        zc = g.let(sp.exp(-wc[i] * DT))
+        kp = g.let(sp.Piecewise(((1 - zc) ** 2 / DT ** 2, exact), (wc[i] ** 2, True)))
+        kd = g.let(sp.Piecewise(((1 - zc) * (3 + zc) / (2 * DT), exact), (2 * wc[i], True)))
         velocity = sp.Piecewise((-z[i][1], setpoint), (sym.dqr[i] - z[i][1], True))
         u0 = kp * (sym.qr[i] - z[i][0]) + kd * velocity + sym.ddqr[i]
         tau.append((u0 - z[i][2]) / b0[i])

@@ -4,9 +4,11 @@ of dynamic memory and mutable globals, clean under AddressSanitizer and UBSan, a
 docs/using-generated-c.md shows."""
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import subprocess
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -15,17 +17,19 @@ import pytest
 from derive.robot import DEFAULT_ROBOT
 from harness import ALL_ROBOT_FILES, ROOT, STRICT_FLAGS, relative_error
 
-# Beyond harness.STRICT_FLAGS, all of these pass today.  Known to fail, and left out:
-# -Wunused-macros (the source defines every <NAME>_SIN-style macro, used or not) and, in
-# double, -Wunsuffixed-float-constants (unsuffixed literals are the double build's design).
+# The contract (harness.STRICT_FLAGS), plus -Wvla: C99 allows VLAs, firmware must not have them.
+FLAGS = [*STRICT_FLAGS, "-Wvla", "-O2"]      # -O2: some warnings need the optimiser's analysis
+# More warnings, front-end only (checked with -fsyntax-only, so a failure here stays apart from
+# the contract).  Known to fail, and left out: in double, -Wunsuffixed-float-constants
+# (unsuffixed literals are the double build's design).
 EXTRA_FLAGS = ["-Wshadow", "-Wstrict-prototypes", "-Wmissing-prototypes", "-Wcast-qual",
-               "-Wfloat-equal", "-Wvla", "-Wundef", "-Wredundant-decls", "-Wcast-align"]
-FLAGS = [*STRICT_FLAGS, *EXTRA_FLAGS, "-O2"]   # -O2: some warnings need the optimiser's analysis
+               "-Wfloat-equal", "-Wundef", "-Wredundant-decls", "-Wcast-align", "-Wunused-macros"]
 CORTEX_M4 = ["-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard"]
 PANDA = ROOT / "tests" / "robots" / "panda.yaml"
 UR5 = ROOT / "tests" / "robots" / "ur5.yaml"
 EXAMPLE = ROOT / "docs" / "examples" / "main.c"
 MAKE_FRAGMENT = ROOT / "docs" / "examples" / "talon_model.mk"
+DOC_PAGE = ROOT / "docs" / "using-generated-c.md"
 
 # Double-precision <math.h> functions; a float build must call only their f-suffixed forms.
 DOUBLE_LIBM = {"sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh",
@@ -50,15 +54,39 @@ def run_checked(command, **kwargs) -> subprocess.CompletedProcess:
     return completed
 
 
-def compile_concurrently(jobs: dict) -> dict:
-    """{key: command} -> {key: CompletedProcess}, all compilers running at once (2 cores)."""
-    running = {k: subprocess.Popen(c, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-               for k, c in jobs.items()}
-    results = {}
+@dataclass
+class Build:
+    command: list
+    output: Path | None = None       # the object, if the command writes one
+    returncode: int = 0
+    stderr: str = ""
+
+    def describe(self) -> str:
+        return f"{' '.join(map(str, self.command))}\n{self.stderr}"
+
+
+def compile_concurrently(builds: dict) -> dict:
+    """Run every Build's compiler at once (the tests get 2 cores); fills in the results."""
+    running = {k: subprocess.Popen(b.command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+               for k, b in builds.items()}
     for key, process in running.items():
-        stdout, stderr = process.communicate()
-        results[key] = subprocess.CompletedProcess(jobs[key], process.returncode, stdout, stderr)
-    return results
+        _, builds[key].stderr = process.communicate()
+        builds[key].returncode = process.returncode
+    return builds
+
+
+def object_builds(compiler: str, flags: list, generated, folder: Path,
+                  precisions=("double", "float"), pattern="*.c") -> dict:
+    """(source name, precision) -> Build of an object, for every generated .c (the model and
+    any other module derive writes), by default in double and in float."""
+    defines = {"double": [], "float": [define_float(generated.name)]}
+    builds = {}
+    for source in sorted(generated.folder.glob(pattern)):
+        for precision in precisions:
+            output = folder / f"{source.stem}_{precision}.o"
+            builds[(source.name, precision)] = Build(
+                [compiler, *flags, *defines[precision], "-c", str(source), "-o", str(output)], output)
+    return compile_concurrently(builds)
 
 
 def symbols(nm: str, obj: Path) -> list[tuple[str, str]]:
@@ -71,30 +99,40 @@ def symbols(nm: str, obj: Path) -> list[tuple[str, str]]:
 
 @pytest.fixture(scope="module")
 def host_objects(generated_robots, tmp_path_factory):
-    """Robot file -> {"double": result, "float": result}, each with .object; compiled once."""
+    """Robot file -> object_builds with gcc, compiled once per module."""
     cache = {}
 
     def get(path):
         if path not in cache:
-            generated = generated_robots(path)
             folder = tmp_path_factory.mktemp(f"{path.stem}_objects")
-            objects = {p: folder / f"{generated.name}_{p}.o" for p in ("double", "float")}
-            defines = {"double": [], "float": [define_float(generated.name)]}
-            jobs = {p: ["gcc", *FLAGS, *defines[p], "-c", str(generated.path(".c")), "-o", str(o)]
-                    for p, o in objects.items()}
-            results = compile_concurrently(jobs)
-            for p, result in results.items():
-                result.object = objects[p]
-            cache[path] = results
+            cache[path] = object_builds("gcc", FLAGS, generated_robots(path), folder)
         return cache[path]
     return get
 
 
 @pytest.mark.parametrize("path", ALL_ROBOT_FILES, ids=robot_ids(ALL_ROBOT_FILES))
 def test_compiles_without_any_warning(path, host_objects):
-    for precision, result in host_objects(path).items():
-        assert result.returncode == 0 and not result.stderr, \
-            f"{precision}: {' '.join(result.args)}\n{result.stderr}"
+    builds = host_objects(path)
+    assert builds, "derive wrote no C"
+    for build in builds.values():
+        assert build.returncode == 0 and not build.stderr, build.describe()
+
+
+def extra_warning_builds(generated, flags_for) -> dict:
+    """-fsyntax-only builds of every generated .c with flags_for(source name) extra flags."""
+    builds = {}
+    for source in sorted(generated.folder.glob("*.c")):
+        for precision, defines in (("double", []), ("float", [define_float(generated.name)])):
+            builds[(source.name, precision)] = Build(
+                ["gcc", *STRICT_FLAGS, *flags_for(source.name), *defines, "-fsyntax-only", str(source)])
+    return compile_concurrently(builds)
+
+
+@pytest.mark.parametrize("path", ALL_ROBOT_FILES, ids=robot_ids(ALL_ROBOT_FILES))
+def test_compiles_without_extra_warnings(path, generated_robots):
+    builds = extra_warning_builds(generated_robots(path), lambda name: EXTRA_FLAGS)
+    failures = [b.describe() for b in builds.values() if b.returncode != 0 or b.stderr]
+    assert not failures, "\n".join(failures)[:6000]
 
 
 @pytest.mark.parametrize("path", ALL_ROBOT_FILES, ids=robot_ids(ALL_ROBOT_FILES))
@@ -103,19 +141,19 @@ def test_no_dynamic_memory_and_no_mutable_globals(path, generated_robots, host_o
     by -Wvla in the strict build; here: no allocator call in the source, and an object with
     nothing but code, its constant pool (local 'r' symbols) and libm references."""
     generated = generated_robots(path)
-    source = generated.path(".c").read_text()
-    allocations = re.findall(r"\b(malloc|calloc|realloc|free|alloca|__builtin_alloca)\s*\(", source)
-    assert not allocations, f"dynamic memory: {allocations}"
-    for precision, result in host_objects(path).items():
-        assert result.returncode == 0, result.stderr
-        table = symbols("nm", result.object)
+    for source in generated.folder.glob("*.c"):
+        calls = re.findall(r"\b(malloc|calloc|realloc|free|alloca|__builtin_alloca)\s*\(", source.read_text())
+        assert not calls, f"{source.name}: dynamic memory {calls}"
+    for key, build in host_objects(path).items():
+        assert build.returncode == 0, build.describe()
+        table = symbols("nm", build.output)
         data = [(t, s) for t, s in table if t not in "TtrU"]
-        assert not data, f"{precision}: data or bss symbols {data}"
+        assert not data, f"{key}: data or bss symbols {data}"
         exported = [s for t, s in table if t == "T" and not s.startswith(f"{generated.name}_")]
-        assert not exported, f"{precision}: exported symbols outside the {generated.name}_ prefix"
-        sections = run_checked(["size", "-A", str(result.object)]).stdout
+        assert not exported, f"{key}: exported symbols outside the {generated.name}_ prefix"
+        sections = run_checked(["size", "-A", str(build.output)]).stdout
         sizes = dict(re.findall(r"^(\.(?:data|bss)\S*)\s+(\d+)", sections, re.M))
-        assert all(int(v) == 0 for v in sizes.values()), f"{precision}: {sizes}"
+        assert all(int(v) == 0 for v in sizes.values()), f"{key}: {sizes}"
 
 
 def test_header_is_valid_cpp(generated_robots, tmp_path):
@@ -137,22 +175,22 @@ def test_header_is_valid_cpp(generated_robots, tmp_path):
 @pytest.mark.parametrize("path", [DEFAULT_ROBOT, PANDA], ids=robot_ids([DEFAULT_ROBOT, PANDA]))
 def test_cortex_m4_float_build_never_uses_double(path, generated_robots, tmp_path):
     """The FPv4-SP unit does single precision only: one double operation anywhere becomes a
-    call into the soft-double library.  The double build of the same source is the control
-    that shows the check can see such calls."""
-    generated = generated_robots(path)
-    objects = {p: tmp_path / f"{p}.o" for p in ("float", "double")}
-    defines = {"float": [define_float(generated.name)], "double": []}
-    jobs = {p: ["arm-none-eabi-gcc", *CORTEX_M4, *FLAGS, *defines[p], "-c",
-                str(generated.path(".c")), "-o", str(o)] for p, o in objects.items()}
-    for precision, result in compile_concurrently(jobs).items():
-        assert result.returncode == 0 and not result.stderr, f"{precision}:\n{result.stderr}"
+    call into the soft-double library.  The double build of the model is the control that
+    shows the check can see such calls."""
+    generated, flags = generated_robots(path), [*CORTEX_M4, *FLAGS]
+    floats = object_builds("arm-none-eabi-gcc", flags, generated, tmp_path, ["float"])
+    (control,) = object_builds("arm-none-eabi-gcc", flags, generated, tmp_path, ["double"],
+                               f"{generated.name}_model.c").values()
+    for build in [*floats.values(), control]:
+        assert build.returncode == 0 and not build.stderr, build.describe()
 
-    def double_references(obj):
-        undefined = {s for t, s in symbols("arm-none-eabi-nm", obj) if t == "U"}
+    def double_references(build):
+        undefined = {s for t, s in symbols("arm-none-eabi-nm", build.output) if t == "U"}
         return sorted(s for s in undefined if s in DOUBLE_LIBM or SOFT_DOUBLE.match(s))
 
-    assert double_references(objects["float"]) == [], "the float build promotes to double"
-    assert double_references(objects["double"]), "control: the double build must be detected"
+    for (source, _), build in floats.items():
+        assert double_references(build) == [], f"{source}: the float build promotes to double"
+    assert double_references(control), "control: the double build's calls must be detected"
 
 
 # ---- AddressSanitizer and UBSan over every function --------------------------------------
@@ -215,18 +253,20 @@ CALL = """\
 
 
 def driver_calls(generated) -> str:
-    """One block per generated function, its buffers sized from the spec; double build."""
+    """One block per generated model function, its buffers sized from the spec; double build.
+    A scalar input is a one-element buffer passed by value."""
     blocks = []
     for program in generated.result.programs:
         spec = program.spec
-        assert len(spec.outputs) == 1, "the driver checks one output per function"
+        assert len(spec.outputs) == 1, f"{spec.name}: the driver checks one output per function"
+        assert not any(a.fields for a in spec.inputs), f"{spec.name}: the driver has no structs"
         (out,) = spec.outputs
         blocks.append(CALL.format(
             declarations="\n".join(f"            double {a.name}[{a.size}];" for a in (*spec.inputs, out)),
             fills="\n".join(f"            for (i = 0; i < {a.size}; ++i) {{ {a.name}[i] = random_value(); }}"
                             for a in spec.inputs),
             out=out.name, out_size=out.size, symbol=f"{generated.name}_{spec.name}",
-            arguments=", ".join(a.name for a in (*spec.inputs, out))))
+            arguments=", ".join(a.name if a.shape else f"{a.name}[0]" for a in (*spec.inputs, out))))
     return "\n".join(blocks)
 
 
@@ -255,8 +295,7 @@ def test_sanitizers_find_nothing(sanitizers_work, generated_robots, tmp_path):
     run_checked(["gcc", *STRICT_FLAGS, *SANITIZE, *(f"-I{g.folder}" for g in models), str(driver),
                  *(str(g.path(".c")) for g in models), "-o", str(executable), "-lm"])
     ran = subprocess.run([str(executable)], capture_output=True, text=True, timeout=120,
-                         env={"ASAN_OPTIONS": "detect_leaks=1:abort_on_error=0",
-                              "UBSAN_OPTIONS": "print_stacktrace=1"})
+                         env={**os.environ, "ASAN_OPTIONS": "detect_leaks=1", "UBSAN_OPTIONS": "print_stacktrace=1"})
     assert ran.returncode == 0 and ran.stderr == "", ran.stderr[-4000:]
     assert ran.stdout.strip() == "10000 rounds"
 
@@ -272,11 +311,18 @@ def printed_vectors(stdout: str) -> dict[str, np.ndarray]:
     return vectors
 
 
-def check_example_output(stdout: str, python, tolerance: float):
+def check_example_output(stdout: str, python, use_float: bool = False):
+    """The printed torques against the generated Python at the printed state: to 1e-12 in
+    double; in float to float accuracy but *not* to 1e-12, which would mean that the float
+    define never reached the build."""
     printed = printed_vectors(stdout)
     q, dq, ddq = printed["q"], printed["dq"], printed["ddq"]
-    assert relative_error(printed["tau"], python.inverse_dynamics(q, dq, ddq)) <= tolerance
-    assert relative_error(printed["gravity"], python.gravity_torque(q)) <= tolerance
+    error = max(relative_error(printed["tau"], python.inverse_dynamics(q, dq, ddq)),
+                relative_error(printed["gravity"], python.gravity_torque(q)))
+    if use_float:
+        assert 1e-12 < error <= 1e-5, f"float build: relative error {error:.3g}"
+    else:
+        assert error <= 1e-12, f"double build: relative error {error:.3g}"
 
 
 def test_documented_example_runs(generated_robots, tmp_path):
@@ -286,23 +332,57 @@ def test_documented_example_runs(generated_robots, tmp_path):
     executable = tmp_path / "example"
     run_checked(["gcc", *FLAGS, f"-I{generated.folder}", str(EXAMPLE), str(generated.path(".c")),
                  "-o", str(executable), "-lm"])
-    check_example_output(run_checked([str(executable)]).stdout, generated.python(), 1e-12)
+    check_example_output(run_checked([str(executable)]).stdout, generated.python())
+
+
+@pytest.mark.parametrize("use_float", [False, True], ids=["double", "float"])
+def test_documented_example_builds_against_checked_in_code(use_float, tmp_path):
+    """What the page tells a reader to do: build main.c against generated/paper_arm/."""
+    folder = ROOT / "generated" / "paper_arm"
+    if not (folder / "paper_arm_model.c").is_file():
+        pytest.skip("generated/paper_arm/ is not checked in yet")
+    defines = [define_float("paper_arm")] if use_float else []
+    run_checked(["gcc", *FLAGS, *defines, f"-I{folder}", str(EXAMPLE), str(folder / "paper_arm_model.c"),
+                 "-o", str(tmp_path / "example"), "-lm"])
 
 
 @pytest.mark.skipif(shutil.which("make") is None, reason="make is not installed")
-@pytest.mark.parametrize("use_float", [0, 1], ids=["double", "float"])
+@pytest.mark.parametrize("use_float", [False, True], ids=["double", "float"])
 def test_makefile_fragment_builds_the_example(use_float, generated_robots, tmp_path):
     """A project Makefile that includes docs/examples/talon_model.mk and uses only its
-    variables; the float build must agree to float accuracy."""
+    variables, in both precisions."""
     generated = generated_robots(DEFAULT_ROBOT)
     (tmp_path / "Makefile").write_text(
         f"TALON_ROBOT := {generated.name}\n"
         f"TALON_MODEL_DIR := {generated.folder}\n"
-        f"TALON_MODEL_USE_FLOAT := {use_float}\n"
+        f"TALON_MODEL_USE_FLOAT := {int(use_float)}\n"
         f"include {MAKE_FRAGMENT}\n"
         f"CFLAGS := {' '.join(FLAGS)}\n"
         f"example: {EXAMPLE} $(TALON_MODEL_SRC)\n"
         f"\t$(CC) $(CFLAGS) $(TALON_MODEL_CFLAGS) $^ -o $@ $(TALON_MODEL_LDLIBS)\n")
     run_checked(["make", "-s", "CC=gcc", "example"], cwd=tmp_path)
-    stdout = run_checked([str(tmp_path / "example")]).stdout
-    check_example_output(stdout, generated.python(), 1e-5 if use_float else 1e-12)
+    check_example_output(run_checked([str(tmp_path / "example")]).stdout, generated.python(), use_float)
+
+
+def cmake_snippet() -> str:
+    blocks = re.findall(r"```cmake\n(.*?)```", DOC_PAGE.read_text(), re.S)
+    assert len(blocks) == 1, "the page should hold one CMake snippet"
+    return blocks[0]
+
+
+@pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake is not installed")
+@pytest.mark.parametrize("use_float", [False, True], ids=["double", "float"])
+def test_cmake_snippet_builds_the_example(use_float, generated_robots, tmp_path):
+    """The page's CMake snippet, verbatim, in a minimal project: the float define must reach
+    main.c through the library's PUBLIC definitions."""
+    generated = generated_robots(DEFAULT_ROBOT)
+    (tmp_path / "docs" / "examples").mkdir(parents=True)
+    shutil.copy(EXAMPLE, tmp_path / "docs" / "examples" / "main.c")
+    (tmp_path / "CMakeLists.txt").write_text(
+        "cmake_minimum_required(VERSION 3.13)\nproject(talon_example C)\n" + cmake_snippet())
+    build = tmp_path / "build"
+    run_checked(["cmake", "-S", str(tmp_path), "-B", str(build), f"-DTALON_MODEL_DIR={generated.folder}",
+                 f"-DTALON_MODEL_USE_FLOAT={'ON' if use_float else 'OFF'}",
+                 f"-DCMAKE_C_FLAGS={' '.join(FLAGS)}"])
+    run_checked(["cmake", "--build", str(build)])
+    check_example_output(run_checked([str(build / "example")]).stdout, generated.python(), use_float)

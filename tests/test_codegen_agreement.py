@@ -14,7 +14,7 @@ evaluated at SAMPLES random inputs in four ways:
 (b), (c) and (d) must match (a) to 1e-12 relative (norm-wise, per sample).  The float C build
 must stay within a first-order running error bound computed along the lowered Program (see
 :class:`RunningError`).  The inverse kinematics of the paper arm is checked by what it means:
-its solutions reach the target, and an unreachable target says so.
+its solutions reach the target; out of reach it returns reach < 0 and the nearest pose.
 """
 from __future__ import annotations
 
@@ -36,6 +36,7 @@ ROBOTS = [PAPER_ARM, ROOT / "tests" / "robots" / "ur5.yaml", ROOT / "tests" / "r
 SAMPLES = 200
 TOLERANCE = 1e-12
 U_FLOAT = 2.0 ** -24          # unit roundoff of IEEE single precision (round to nearest)
+SECOND_ORDER_MARGIN = 1.01    # room for the O(u^2) terms RunningError drops
 
 
 # ---- a numeric evaluator that also bounds rounding errors ----------------------------------
@@ -60,7 +61,8 @@ class RunningError:
     * sin, cos, acos, atan2: |f'| e + LIBM_ULPS ulp of the result (1 ulp <= 2u|v|); for sin
       and cos |f'| is taken as |cos v| + e (resp. |sin v| + e), the largest slope on the
       interval;
-    * sign(x): 0 if |x| > e (the sign cannot flip), else the jump, 2.
+    * sign(x): 0 if |x| > e (the sign cannot flip), else the jump, 2;
+    * min, max: exact, and they move no more than their arguments: max e_i.
 
     Products of two error terms (order u^2) are dropped; relative to the bound they are of
     order (operations) * u < 1e-3 for these programs, which SECOND_ORDER_MARGIN covers.
@@ -105,6 +107,12 @@ class RunningError:
             return v, (np.abs(x) * ey + np.abs(y) * ex) / (x * x + y * y) + self.libm * np.abs(v)
         if isinstance(expr, sp.sign):
             return np.sign(x), np.where(np.abs(x) > e, 0.0, 2.0)
+        if isinstance(expr, (sp.Min, sp.Max)):
+            # C99 fmin/fmax (a NaN is ignored, like np.fmin); exact, and 1-Lipschitz
+            pick = np.fmin if isinstance(expr, sp.Min) else np.fmax
+            for y, ey in zip(values[1:], errors[1:]):
+                x, e = pick(x, y), np.maximum(e, ey)
+            return x, e
         raise TypeError(f"RunningError: no rule for {type(expr).__name__}")
 
     def _product(self, expr, values, errors):
@@ -128,9 +136,6 @@ class RunningError:
         v = x ** float(k)
         roundings = abs(k) - 1 + (k < 0)
         return v, abs(k) * np.abs(x) ** float(k - 1) * e + roundings * self.u * np.abs(v)
-
-
-SECOND_ORDER_MARGIN = 1.01
 
 
 def evaluate_flat(evaluator, expressions, env, count):
@@ -219,7 +224,7 @@ def source_graph(robot: Robot):
     return graph, specs
 
 
-def evaluate_source(graph, inputs_by_symbol, count):
+def evaluate_source(graph, inputs_by_symbol):
     """Every graph definition, in insertion order (dependencies first), over the batch."""
     plain, env = RunningError(), dict(inputs_by_symbol)
     for symbol, expr in graph.definitions.items():
@@ -249,7 +254,7 @@ def robot_run(request, generated_robots, c_models) -> RobotRun:
     samples = sample_inputs(robot, [a for s in specs.values() for a in s.inputs], rng, SAMPLES)
     env = {s.name: (samples[a.name][:, k], 0.0)
            for spec in specs.values() for a in spec.inputs for k, s in enumerate(a.symbols)}
-    env = evaluate_source(graph, env, SAMPLES)
+    env = evaluate_source(graph, env)
     python, casadi = generated.python(), casadi_model.load(generated.path(".casadi"))
     c_double, c_float = c_models(request.param), c_models(request.param, single=True)
     run = RobotRun(generated)
@@ -358,13 +363,23 @@ def test_inverse_kinematics_reaches_the_target(paper_arm):
 
 
 def test_unreachable_target_gives_negative_reach(paper_arm):
+    """Out of reach, reach < 0 and (cos q2 clipped to [-1, 1]) both solutions are the nearest
+    stretched or folded pose: the tip on the target's ray, on the nearest annulus circle.
+    Python, C and CasADi must say the same."""
     generated, python, c = paper_arm
     l1, l2 = generated.robot.joints[0].a, generated.robot.joints[1].a
-    # beyond the outer circle, inside the inner one, and the unreachable base point
-    targets = np.array([[1.01 * (l1 + l2), 0.0], [0.0, -2 * (l1 + l2)],
-                        [0.5 * abs(l1 - l2), 0.0], [0.0, 0.0]])
-    with np.errstate(invalid="ignore"):       # the NaNs are the documented answer
-        outs = (python.inverse_kinematics(targets), np.array([c.inverse_kinematics(t) for t in targets]))
-    for out in outs:
-        assert np.all(out[:, 4] < 0)
-        assert np.all(np.isnan(out[:, :4])), "the angles of an unreachable target are NaN"
+    casadi = casadi_model.load(generated.path(".casadi"))["inverse_kinematics"]
+    # beyond the outer circle (two directions), inside the inner one (two directions)
+    targets = np.array([[1.01 * (l1 + l2), 0.0], [-1.0, -2.0], [0.5 * abs(l1 - l2), 0.0],
+                        [-0.02, 0.05]])
+    radius = np.hypot(*targets.T)
+    nearest = np.where(radius > l1 + l2, l1 + l2, abs(l1 - l2))[:, None] * targets / radius[:, None]
+    outputs = {"python": python.inverse_kinematics(targets),
+               "c": np.array([c.inverse_kinematics(t) for t in targets]),
+               "casadi": per_sample(casadi, [targets])}
+    for backend, out in outputs.items():
+        assert np.all(out[:, 4] < 0), backend
+        assert relative_error(out, outputs["python"]) <= TOLERANCE, backend
+        for q in (out[:, 0:2], out[:, 2:4]):
+            tip = python.end_effector_pose(q)[:, :2, 3]
+            assert np.max(np.abs(tip - nearest)) <= TOLERANCE * (l1 + l2), backend
