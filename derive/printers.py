@@ -129,6 +129,11 @@ class PythonPrinter(PythonCodePrinter):
             return f"sqrt({self._print(base)})"
         if exponent == -1:
             return f"(1.0/{self.parenthesize(base, 100)})"
+        if exponent.is_Integer and 1 < abs(exponent) <= 4:
+            # the same products as the C, so that both round identically
+            b = self.parenthesize(base, 100)
+            product = "*".join([b] * abs(int(exponent)))
+            return f"({product})" if exponent > 0 else f"(1.0/({product}))"
         if exponent.is_Integer:
             power = str(int(exponent))
         else:

@@ -1,0 +1,5 @@
+"""Closed-loop simulation of the generated models and controllers (the `simulate` command).
+
+Consumes generated/<robot>/ (Python, C and CasADi); never imports sympy or derive.
+See docs/runtime.md for the modelling choices and runtime/cli.py for the command.
+"""

@@ -35,7 +35,7 @@ typedef struct {
     paper_arm_real psi_mode;  /* equivalent term: 0 = sig^(2-gam)(e')/(lam gam) (B), 1 = regularised exact e'/(lam max(rho, rho_min)) (A) [-] */
     paper_arm_real rho_min;  /* option A: floor of rho(e') [(rad/s)^(gam-1)] */
     paper_arm_real psi_max;  /* option A: clip of psi [rad/s^2] */
-    paper_arm_real k_s[2];  /* optional linear reaching term -dM K_s s, 0 = off (not in the paper) [s^-2] */
+    paper_arm_real k_s[2];  /* optional linear reaching term -dM K_s s, 0 = off (not in the paper) [1/s^2] */
     paper_arm_real delta[2];  /* reaching-phase adaptation rate delta [N m/(rad s)] */
     paper_arm_real alpha[2];  /* reaching-phase exponential rate alpha [1/rad] */
     paper_arm_real L[2];  /* barrier-function gain L [N m] */
@@ -45,7 +45,7 @@ typedef struct {
     paper_arm_real rbf_width;  /* RBF Gaussian width b (the paper's W_i = 2) [-] */
     paper_arm_real x_scale[4];  /* RBF input scale: x = [e; e'] ./ x_scale [rad, rad/s] */
     paper_arm_real eta;  /* RBF learning rate eta [N m/(rad s)] */
-    paper_arm_real sigma_w;  /* sigma-modification of the weight update [rad] */
+    paper_arm_real sigma_w;  /* sigma-modification of the weight update [rad/(N m)] */
     paper_arm_real w_max;  /* projection bound on each weight column's norm, > 0 [N m] */
     paper_arm_real learn_after_switch;  /* 0 = the weights learn in both phases (eq. (21)), 1 = joint i's column learns only after its switch t_bar_i [-] */
     paper_arm_real dt;  /* sample time [s] */
@@ -70,7 +70,7 @@ typedef struct {
 typedef struct {
     paper_arm_real beta1[2];  /* surface gain beta1 [rad^(1-gamma1) s^gamma1] */
     paper_arm_real gamma1[2];  /* surface exponent gamma1, 1 < gamma1 < 2 [-] */
-    paper_arm_real k1[2];  /* linear reaching gain k1 [s^-2 per rad of s] */
+    paper_arm_real k1[2];  /* linear reaching gain k1 [1/s^2] */
     paper_arm_real k2[2];  /* terminal reaching gain k2 [rad^(1-rho) s^-2] */
     paper_arm_real rho[2];  /* terminal reaching exponent rho, 0 < rho < 1 [-] */
     paper_arm_real b0[2];  /* nominal input gain b0 [rad/(s^2 N m)] */

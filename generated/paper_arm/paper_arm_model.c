@@ -12,37 +12,21 @@
 #ifdef PAPER_ARM_USE_FLOAT
 #define PAPER_ARM_R(x) x##F
 #define PAPER_ARM_ACOS acosf
-#define PAPER_ARM_ASIN asinf
-#define PAPER_ARM_ATAN atanf
 #define PAPER_ARM_ATAN2 atan2f
 #define PAPER_ARM_COS cosf
-#define PAPER_ARM_EXP expf
-#define PAPER_ARM_FABS fabsf
 #define PAPER_ARM_FMAX fmaxf
 #define PAPER_ARM_FMIN fminf
-#define PAPER_ARM_LOG logf
-#define PAPER_ARM_POW powf
 #define PAPER_ARM_SIN sinf
 #define PAPER_ARM_SQRT sqrtf
-#define PAPER_ARM_TAN tanf
-#define PAPER_ARM_TANH tanhf
 #else
 #define PAPER_ARM_R(x) x
 #define PAPER_ARM_ACOS acos
-#define PAPER_ARM_ASIN asin
-#define PAPER_ARM_ATAN atan
 #define PAPER_ARM_ATAN2 atan2
 #define PAPER_ARM_COS cos
-#define PAPER_ARM_EXP exp
-#define PAPER_ARM_FABS fabs
 #define PAPER_ARM_FMAX fmax
 #define PAPER_ARM_FMIN fmin
-#define PAPER_ARM_LOG log
-#define PAPER_ARM_POW pow
 #define PAPER_ARM_SIN sin
 #define PAPER_ARM_SQRT sqrt
-#define PAPER_ARM_TAN tan
-#define PAPER_ARM_TANH tanh
 #endif
 
 /* sign(x) with sign(0) = 0 (and sign(NaN) = 0). */

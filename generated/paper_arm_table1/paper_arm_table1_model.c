@@ -12,37 +12,21 @@
 #ifdef PAPER_ARM_TABLE1_USE_FLOAT
 #define PAPER_ARM_TABLE1_R(x) x##F
 #define PAPER_ARM_TABLE1_ACOS acosf
-#define PAPER_ARM_TABLE1_ASIN asinf
-#define PAPER_ARM_TABLE1_ATAN atanf
 #define PAPER_ARM_TABLE1_ATAN2 atan2f
 #define PAPER_ARM_TABLE1_COS cosf
-#define PAPER_ARM_TABLE1_EXP expf
-#define PAPER_ARM_TABLE1_FABS fabsf
 #define PAPER_ARM_TABLE1_FMAX fmaxf
 #define PAPER_ARM_TABLE1_FMIN fminf
-#define PAPER_ARM_TABLE1_LOG logf
-#define PAPER_ARM_TABLE1_POW powf
 #define PAPER_ARM_TABLE1_SIN sinf
 #define PAPER_ARM_TABLE1_SQRT sqrtf
-#define PAPER_ARM_TABLE1_TAN tanf
-#define PAPER_ARM_TABLE1_TANH tanhf
 #else
 #define PAPER_ARM_TABLE1_R(x) x
 #define PAPER_ARM_TABLE1_ACOS acos
-#define PAPER_ARM_TABLE1_ASIN asin
-#define PAPER_ARM_TABLE1_ATAN atan
 #define PAPER_ARM_TABLE1_ATAN2 atan2
 #define PAPER_ARM_TABLE1_COS cos
-#define PAPER_ARM_TABLE1_EXP exp
-#define PAPER_ARM_TABLE1_FABS fabs
 #define PAPER_ARM_TABLE1_FMAX fmax
 #define PAPER_ARM_TABLE1_FMIN fmin
-#define PAPER_ARM_TABLE1_LOG log
-#define PAPER_ARM_TABLE1_POW pow
 #define PAPER_ARM_TABLE1_SIN sin
 #define PAPER_ARM_TABLE1_SQRT sqrt
-#define PAPER_ARM_TABLE1_TAN tan
-#define PAPER_ARM_TABLE1_TANH tanh
 #endif
 
 /* sign(x) with sign(0) = 0 (and sign(NaN) = 0). */

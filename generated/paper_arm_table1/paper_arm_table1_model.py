@@ -12,6 +12,8 @@ DOF = 2
 
 def _floats(name, values, size):
     """The elements of a 1-D input as plain Python floats (scalar maths is fastest on them)."""
+    if type(values) is np.ndarray and values.shape == (size,) and values.dtype == np.float64:
+        return values.tolist()        # the common case, without the checks below
     values = np.asarray(values, dtype=float).reshape(-1)
     if values.size != size:
         raise ValueError(f"{name} must have {size} elements, got {values.size}")
@@ -299,9 +301,9 @@ def inverse_kinematics(target):
         return _batched(inverse_kinematics, target)
     target0, target1 = _floats('target', target, 2)
     t0 = atan2(target1, target0)
-    t1 = 8.23207876452962*target0**2 + 8.23207876452962*target1**2 - 1.1327751983930983
+    t1 = 8.23207876452962*(target0*target0) + 8.23207876452962*(target1*target1) - 1.1327751983930983
     t2 = _fmin(1.0, _fmax(-1.0, t1))
-    t3 = 0.318*sqrt(1.0 - t2**2)
+    t3 = 0.318*sqrt(1.0 - (t2*t2))
     t4 = 0.318*t2 + 0.191
     t5 = acos(t2)
-    return np.array([t0 - atan2(t3, t4), t5, t0 - atan2(-t3, t4), -t5, 1.0 - t1**2])
+    return np.array([t0 - atan2(t3, t4), t5, t0 - atan2(-t3, t4), -t5, 1.0 - (t1*t1)])

@@ -1,0 +1,6 @@
+"""python -m runtime: the simulate command."""
+import sys
+
+from .cli import main
+
+sys.exit(main())

@@ -1,0 +1,169 @@
+"""The `simulate` command:
+
+    simulate case-a|case-b|robustness [--controller NAME|all] [--backend python|c]
+             [--dt SECONDS] [--seed N] [--out DIR]
+
+writes DIR/metrics.json, DIR/timeseries_<controller>.csv, PNG figures and DIR/report.md.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import closed_loop_c, figures, scenarios, trajectories
+from .models import embedded, robot_data
+from .outputs import csv_stride, settings_block, write_metrics, write_timeseries
+from .report import case_report, robustness_report
+from .simulate import Settings, simulate
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="simulate", description="Closed-loop simulation of the paper's "
+                                "Case A and Case B (and a robustness study) with metrics, figures and a report.")
+    p.add_argument("study", choices=["case-a", "case-b", "robustness"])
+    p.add_argument("--controller", default="all",
+                   help=f"one of {', '.join(scenarios.CONTROLLERS)}, or all (default)")
+    p.add_argument("--backend", choices=["c", "python"], default=None,
+                   help="c: the whole loop in generated C (default when a C compiler is found); "
+                        "python: the generated Python")
+    p.add_argument("--dt", type=float, default=1e-4, help="control period [s] (default 1e-4)")
+    p.add_argument("--substeps", type=int, default=None,
+                   help="RK4 steps per control period (default: steps of at most 1e-4 s)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the noise sequences (default 0)")
+    p.add_argument("--duration", type=float, default=None,
+                   help="simulated time [s] (default: 15 for case-a and robustness, 5 for case-b)")
+    p.add_argument("--csv-every", type=float, default=1e-3, help="time between CSV rows [s] (default 1e-3)")
+    p.add_argument("--samples", type=int, default=10_000, help="Monte Carlo workspace samples (case-b)")
+    p.add_argument("--out", type=Path, default=None, help="output folder (default out/<study>)")
+    return p
+
+
+def _say(*parts):
+    print(*parts, file=sys.stderr, flush=True)
+
+
+def _progress(label: str):
+    def report(fraction: float):
+        print(f"\r  {label}: {100 * fraction:5.1f} %", end="", file=sys.stderr, flush=True)
+    return report
+
+
+def _laws(choice: str) -> list[str]:
+    if choice == "all":
+        return list(scenarios.CONTROLLERS)
+    return [law.strip() for law in choice.split(",")]
+
+
+def run_all(scenario, laws, settings) -> list:
+    runs = []
+    for law in laws:
+        started = time.perf_counter()
+        progress = _progress(f"{scenario.key} {law}") if settings.backend == "python" else None
+        run = simulate(scenario, law, settings, progress)
+        if progress:
+            print(file=sys.stderr)
+        m = run.metrics
+        flags = [k for k in ("nan_torque", "nan_state", "blew_up", "lost_tracking") if m[k]]
+        _say(f"  {scenario.key:>16} {law:<16} RMSE(t>=1 s) = "
+             + " / ".join(f"{j['rmse_after_1s']:.3g}" if j["rmse_after_1s"] is not None else "-" for j in m["joints"])
+             + f" rad  [{time.perf_counter() - started:.2f} s]" + (f"  {', '.join(flags)}" if flags else ""))
+        runs.append(run)
+    return runs
+
+
+def case_b_kinematics(out: Path, samples: int, seed: int) -> tuple[list[Path], dict]:
+    """Figures 11 and 12 and the numbers of the IK end point, on the Table 1 arm."""
+    arm = embedded("paper_arm_table1")
+    start, goal = scenarios.case_b_end_points()
+    start_tip = trajectories.tip_position(arm, start)
+    goal_tip = trajectories.tip_position(arm, goal)
+    _, tips = trajectories.sample_workspace(arm, samples, seed)
+    t = np.linspace(0.0, scenarios.CASE_B_DURATION, 501)
+    planned = scenarios.case_b().reference(t)
+    paths = [figures.workspace(tips, start_tip[:2], scenarios.CASE_B_TARGET, out / "workspace.png",
+                               f"{samples} uniform samples in [q_min, q_max]"),
+             figures.planned_trajectory(planned, out / "planned_trajectory.png")]
+    info = {"kinematics_robot": arm.name, "start_q_deg": np.degrees(start).tolist(),
+            "start_tip_m": start_tip.tolist(), "target_xy_m": list(scenarios.CASE_B_TARGET),
+            "goal_q_deg_elbow_up": np.degrees(goal).tolist(), "goal_tip_m": goal_tip.tolist(),
+            "goal_tip_error_m": float(np.hypot(*(goal_tip[:2] - np.array(scenarios.CASE_B_TARGET)))),
+            "goal_orientation_deg": float(np.degrees(goal.sum())), "paper_orientation_deg": 115.0,
+            "workspace_samples": samples, "workspace_sampling": "uniform in [q_min, q_max] (eq. (41) read as a range)"}
+    return paths, info
+
+
+def run_case(study: str, args, settings: Settings, out: Path) -> dict:
+    duration = args.duration or (15.0 if study == "case-a" else scenarios.CASE_B_DURATION)
+    scenario = scenarios.case_a(duration) if study == "case-a" else scenarios.case_b(duration)
+    _say(f"simulate {study}: {scenario.title}, {duration:g} s, dt = {settings.dt:g} s, backend {settings.backend}")
+    runs = run_all(scenario, _laws(args.controller), settings)
+    stride = csv_stride(settings.dt, args.csv_every)
+    for run in runs:
+        write_timeseries(run, out / f"timeseries_{run.law}.csv", stride)
+    case_title = "Case A" if study == "case-a" else "Case B"
+    paths = figures.case_figures(runs, out, case_title)
+    extra, info = "", {}
+    if study == "case-b":
+        kinematic_paths, info = case_b_kinematics(out, args.samples, args.seed)
+        shown = next((r for r in runs if r.law == "bfasmc_nn"), runs[0])
+        lengths = robot_data(embedded("paper_arm_table1").robot_file).a
+        frames = figures.arm_frames(lengths, shown.t, shown.q, scenarios.CASE_B_TARGET, out,
+                                    f"{scenarios.TITLES.get(shown.law, shown.law)}: the Table 1 arm reaching the leaf")
+        paths = kinematic_paths + paths + frames
+        extra = ("## Case B kinematics (Table 1 arm)\n\n"
+                 f"- start pose q = ({info['start_q_deg'][0]:.1f}, {info['start_q_deg'][1]:.1f}) deg, tip at "
+                 f"({info['start_tip_m'][0]:.3f}, {info['start_tip_m'][1]:.3f}) m\n"
+                 f"- elbow-up IK of the leaf ({info['target_xy_m'][0]}, {info['target_xy_m'][1]}) m: q = "
+                 f"({info['goal_q_deg_elbow_up'][0]:.1f}, {info['goal_q_deg_elbow_up'][1]:.1f}) deg; forward "
+                 f"kinematics puts the tip {info['goal_tip_error_m']:.1e} m from the target; q1 + q2 = "
+                 f"{info['goal_orientation_deg']:.1f} deg (paper: 115 deg)\n"
+                 f"- the dynamics are the Section 5 arm's; the joint trajectory is planned on Table 1\n"
+                 f"- workspace: {info['workspace_samples']} samples, {info['workspace_sampling']}")
+    metrics = {"study": study, "title": scenario.title,
+               "settings": settings_block(runs, {"case_b": info} if info else None),
+               "controllers": {run.law: run.metrics for run in runs}}
+    write_metrics(out / "metrics.json", metrics)
+    (out / "report.md").write_text(case_report(study, f"{scenario.title}: results", metrics,
+                                               [str(p) for p in paths if p.suffix == ".png"], extra))
+    return metrics
+
+
+def run_robustness(args, settings: Settings, out: Path) -> dict:
+    duration = args.duration or 15.0
+    table = {}
+    _say(f"simulate robustness: Case A variants, {duration:g} s each, backend {settings.backend}")
+    nominal_settings = None
+    for scenario in scenarios.robustness(duration, dropout_start=min(5.0, duration / 2)):
+        runs = run_all(scenario, _laws(args.controller), settings)
+        table[scenario.key] = {"title": scenario.title, "controllers": {r.law: r.metrics for r in runs},
+                               "settings": settings_block(runs)}
+        nominal_settings = nominal_settings or table[scenario.key]["settings"]
+    write_metrics(out / "metrics.json", {"study": "robustness", "scenarios": table})
+    figure = figures.robustness_bars(table, out / "robustness.png")
+    (out / "report.md").write_text(robustness_report(table, nominal_settings) + f"\n![robustness]({figure.name})\n")
+    return table
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    backend = args.backend or ("c" if closed_loop_c.available() else "python")
+    if backend == "c" and not closed_loop_c.available():
+        _say("simulate: error: no C compiler (gcc or $CC) for --backend c")
+        return 2
+    settings = Settings(dt=args.dt, substeps=args.substeps, seed=args.seed, backend=backend)
+    out = args.out or Path("out") / args.study
+    out.mkdir(parents=True, exist_ok=True)
+    if args.study == "robustness":
+        run_robustness(args, settings, out)
+    else:
+        run_case(args.study, args, settings, out)
+    _say(f"wrote {out}/report.md, metrics.json" + ("" if args.study == "robustness" else ", CSV") + " and figures")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,246 @@
+"""DIR/report.md: the paper's claims beside this project's numbers, the metrics tables and
+the figures.  The verdicts are mechanical (rules below), so a difference from the paper is
+said plainly and nothing is tuned to hide it."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from .scenarios import PAPER_CONTROLLERS, TITLES
+
+# Case A, Section 5: "BFASMC-NN yields an RMSE of 0.0014 for Joint 1, representing
+# improvements of 6.7% and 30% over FNTSMC-LESO and LADRC ... For Joint 2, the corresponding
+# RMSE is reduced by 62.3% relative to FNTSMC-LESO and by 67.2% relative to LADRC."
+PAPER_CASE_A_RMSE_J1 = 0.0014
+PAPER_CASE_A_IMPROVEMENT = {(0, "fntsmc_leso"): 6.7, (0, "ladrc"): 30.0,
+                            (1, "fntsmc_leso"): 62.3, (1, "ladrc"): 67.2}
+# Case B: "For Joint 1, FNTSMC-LESO yields the smallest RMSE, followed by BFASMC-NN and LADRC.
+# For Joint 2, BFASMC-NN achieves the best tracking accuracy."
+PAPER_CASE_B_JOINT1_ORDER = ["fntsmc_leso", "bfasmc_nn", "ladrc"]
+PAPER_CASE_B_JOINT2_BEST = "bfasmc_nn"
+
+# Which RMSE the comparison uses (the other is in the tables).  Case A starts with a 0.95 rad
+# error on joint 2 (q2r(0) = 57.3 deg, q2(0) = 2.8 deg), which dominates a whole-run RMSE;
+# Case B starts on its trajectory, so its whole run has no such transient.
+COMPARISON_RMSE = {"case-a": "rmse_after_1s", "case-b": "rmse"}
+RMSE_WORDS = {"rmse_after_1s": "RMSE over t >= 1 s", "rmse": "RMSE over the whole run"}
+
+
+def fmt(x, digits: int = 3) -> str:
+    if x is None:
+        return "-"
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if isinstance(x, str):
+        return x
+    return f"{x:.{digits}g}"
+
+
+def improvement(ours: float, theirs: float) -> float | None:
+    """How much lower BFASMC-NN's RMSE is than another's, in % of the other's."""
+    if ours is None or theirs is None or theirs == 0:
+        return None
+    return 100.0 * (theirs - ours) / theirs
+
+
+def _verdict_ratio(ours, paper) -> str:
+    if ours is None:
+        return "no number (run failed)"
+    ratio = ours / paper
+    if 0.5 <= ratio <= 2.0:
+        return f"agrees within 2x ({ratio:.2g}x the paper's)"
+    return f"differs: {ratio:.2g}x the paper's"
+
+
+def _verdict_improvement(ours, paper) -> str:
+    if ours is None:
+        return "no number (run failed)"
+    if ours <= 0:
+        return "differs: BFASMC-NN is not better here"
+    if abs(ours - paper) <= 10.0:
+        return "agrees (within 10 points)"
+    return "same direction, different size"
+
+
+def _improvement_text(ours, bfasmc, other) -> str:
+    if ours is None:
+        return "-"
+    if ours >= 0:
+        return f"{ours:.1f} %"
+    return f"{ours:.0f} % (BFASMC-NN's RMSE is {bfasmc / other:.3g}x the other's)"
+
+
+def case_a_claims(metrics: dict) -> list[list[str]]:
+    key = COMPARISON_RMSE["case-a"]
+    controllers = metrics["controllers"]
+    if "bfasmc_nn" not in controllers:
+        return []
+    rmse = lambda law, j: controllers[law]["joints"][j][key] if law in controllers else None  # noqa: E731
+    rows = [["joint-1 RMSE of BFASMC-NN [rad]", fmt(PAPER_CASE_A_RMSE_J1), fmt(rmse("bfasmc_nn", 0)),
+             _verdict_ratio(rmse("bfasmc_nn", 0), PAPER_CASE_A_RMSE_J1)]]
+    for (joint, other), paper in PAPER_CASE_A_IMPROVEMENT.items():
+        if other not in controllers:
+            continue
+        ours = improvement(rmse("bfasmc_nn", joint), rmse(other, joint))
+        rows.append([f"joint-{joint + 1} RMSE, BFASMC-NN better than {TITLES[other]} by",
+                     f"{paper:g} %", _improvement_text(ours, rmse("bfasmc_nn", joint), rmse(other, joint)),
+                     _verdict_improvement(ours, paper)])
+    return rows
+
+
+def ranking(metrics: dict, joint: int, key: str) -> list[str]:
+    controllers = metrics["controllers"]
+    present = [law for law in PAPER_CONTROLLERS if law in controllers]
+    score = lambda law: controllers[law]["joints"][joint][key]  # noqa: E731
+    return sorted(present, key=lambda law: float("inf") if score(law) is None else score(law))
+
+
+def case_b_claims(metrics: dict) -> list[list[str]]:
+    key = COMPARISON_RMSE["case-b"]
+    names = lambda laws: " < ".join(TITLES[x] for x in laws)  # noqa: E731
+    first = ranking(metrics, 0, key)
+    second = ranking(metrics, 1, key)
+    paper1 = [x for x in PAPER_CASE_B_JOINT1_ORDER if x in first]
+    rows = [["joint-1 ranking (lowest RMSE first)", names(paper1), names(first),
+             "agrees" if first == paper1 else "differs"]]
+    if second:
+        rows.append(["joint-2 best", TITLES[PAPER_CASE_B_JOINT2_BEST], TITLES[second[0]],
+                     "agrees" if second[0] == PAPER_CASE_B_JOINT2_BEST else "differs"])
+    return rows
+
+
+def _table(header: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+METRIC_COLUMNS = [("rmse", "RMSE [rad]"), ("rmse_after_1s", "RMSE t>=1 s [rad]"),
+                  ("max_abs_e_after_1s", "max abs(e) t>=1 s [rad]"), ("settling_time", "settling [s]"),
+                  ("peak_abs_tau", "peak abs(tau) [N m]"), ("tau_variation_per_s", "TV(tau)/s [N m/s]"),
+                  ("energy", "energy [J]"), ("saturated_fraction", "saturated")]
+
+
+def metrics_table(metrics: dict) -> str:
+    rows = []
+    for law, m in metrics["controllers"].items():
+        for j, joint in enumerate(m["joints"]):
+            flags = [name for name in ("nan_torque", "nan_state", "blew_up", "lost_tracking") if m.get(name)]
+            rows.append([TITLES.get(law, law), str(j + 1)] + [fmt(joint[k]) for k, _ in METRIC_COLUMNS]
+                        + [", ".join(flags) or "ok"])
+    return _table(["controller", "joint"] + [title for _, title in METRIC_COLUMNS] + ["health"], rows)
+
+
+def _observations(metrics: dict) -> list[str]:
+    """Mechanical remarks a reader should not miss in the table."""
+    notes = []
+    controllers = metrics["controllers"]
+    lowest_tv = min((j["tau_variation_per_s"] for m in controllers.values() for j in m["joints"]
+                     if j["tau_variation_per_s"]), default=None)
+    for law, m in controllers.items():
+        name = TITLES.get(law, law)
+        saturated = max(j["saturated_fraction"] or 0 for j in m["joints"])
+        if saturated > 0.5:
+            notes.append(f"- {name} is at its torque limit {100 * saturated:.0f} % of the time "
+                         "(a bang-bang limit cycle: its numbers vary with the seed and the backend's "
+                         "last bits, see docs/runtime.md).")
+        tv = max(j["tau_variation_per_s"] or 0 for j in m["joints"])
+        if lowest_tv and tv > 100 * lowest_tv:
+            notes.append(f"- {name} chatters: its torque variation is {tv / lowest_tv:.0f}x the lowest.")
+        t_bar = m.get("final_state", {}).get("t_bar")
+        if t_bar:
+            notes.append(f"- {name}: switch to the barrier phase at t_bar = "
+                         + ", ".join("never" if x < 0 else f"{x:.3f} s" for x in t_bar) + ".")
+    return notes + ([""] if notes else [])
+
+
+def _settings_lines(s: dict) -> list[str]:
+    d = s["disturbances"]
+    return [
+        f"- control period {s['control_period_s']:g} s for every controller; plant: RK4, "
+        f"{s['rk4_substeps']} step(s) of {s['rk4_step_s']:g} s per period, torque held (ZOH); "
+        f"backend `{s['backend']}`; seed {s['seed']}",
+        f"- {s['duration_s']:g} s simulated; initial q = ({', '.join(f'{x:.4g}' for x in s['initial_q_rad'])}) rad, "
+        f"dq = ({', '.join(f'{x:.4g}' for x in s['initial_dq_rad_s'])}) rad/s",
+        f"- torque noise N(0, {d['torque_noise_std_Nm']:g}^2) N m per joint, a new draw each control period"
+        + (f"; q noise {d['q_noise_std_rad']:g} rad" if d["q_noise_std_rad"] else "")
+        + (f"; dropout {d['dropout_s']}" if d["dropout_s"] else ""),
+        f"- plant friction (stick-slip, runtime model): {s['friction_model']} with "
+        f"Fc = {s['friction']['coulomb']}, Fs = {s['friction']['static']} N m, "
+        f"vs = {s['friction']['stribeck_velocity']:g}, eps = {s['friction']['smoothing_velocity']:g} rad/s",
+        f"- controllers from generated/{s['controller_robot']}; actuator limit as in the robot file "
+        "(the controllers also saturate at their tau_max)",
+    ]
+
+
+def case_report(case: str, title: str, metrics: dict, figures: list[str], extra: str = "") -> str:
+    key = COMPARISON_RMSE.get(case, "rmse")
+    claims = case_a_claims(metrics) if case == "case-a" else case_b_claims(metrics) if case == "case-b" else []
+    parts = [f"# {title}", "", "Generated by `simulate` (runtime/). Settings:", "",
+             *_settings_lines(metrics["settings"]), ""]
+    if claims:
+        parts += ["## The paper's claims beside this project's numbers", "",
+                  f"The comparison uses the **{RMSE_WORDS[key]}** (radians assumed for the paper's "
+                  "unitless RMSE). " + _why(case), "",
+                  _table(["claim", "paper", "this project", "verdict"], claims), "",
+                  "Verdict rules: an absolute RMSE agrees when within a factor 2 of the paper's; "
+                  "an improvement agrees when BFASMC-NN is better and the percentage is within 10 "
+                  "points; a ranking agrees only if identical. Nothing was tuned to match the paper: "
+                  "the gains are the generated defaults (listed in metrics.json).", ""]
+        differs = [row[0] for row in claims if row[3].startswith("differs")]
+        direction = [row[0] for row in claims if row[3].startswith("same direction")]
+        if differs or direction:
+            summary = f"**This project differs from the paper** on {len(differs)} of {len(claims)} claims"
+            summary += (": " + "; ".join(differs)) if differs else ""
+            if direction:
+                summary += f". {len(direction)} more agree in direction only: " + "; ".join(direction)
+            parts += [summary + ".", ""]
+        else:
+            parts += ["Every claim above agrees with the paper under these rules.", ""]
+    parts += ["## Metrics", "", metrics_table(metrics), "", *_observations(metrics),
+              "RMSE and max |e| use e = q_r - q on the control samples; settling time is the first "
+              "time after which |e| stays below 0.01 rad; TV(tau)/s is sum |tau_k - tau_(k-1)| / T "
+              "(chattering); energy is the integral of |tau dq|; saturated is the share of samples "
+              "at the controller's torque limit. See docs/runtime.md.", ""]
+    if extra:
+        parts += [extra, ""]
+    parts += ["## Figures", ""] + [f"![{Path(f).stem}]({Path(f).name})" for f in figures] + [""]
+    return "\n".join(parts)
+
+
+def _why(case: str) -> str:
+    if case == "case-a":
+        return ("Case A starts with a 0.95 rad step on joint 2 (q2r(0) = 57.3 deg, q2(0) = 2.8 deg) "
+                "that dominates any whole-run RMSE, and the paper's 0.0014 rad for joint 1 can only be a "
+                "steady-tracking figure; the whole-run RMSE is in the metrics table.")
+    return "Case B starts at rest on its planned trajectory, so the whole run has no initial transient."
+
+
+def robustness_report(table: dict, settings: dict) -> str:
+    """table: scenario key -> {"title", "controllers": law -> metrics}."""
+    laws = list(next(iter(table.values()))["controllers"])
+    header = ["scenario"] + [TITLES.get(law, law) for law in laws]
+    rows = []
+    for key, entry in table.items():
+        row = [f"{key}: {entry['title']}"]
+        for law in laws:
+            m = entry["controllers"][law]
+            flags = [name.replace("_", " ") for name in ("nan_torque", "nan_state", "blew_up", "lost_tracking")
+                     if m.get(name)]
+            joints = m["joints"]
+            row.append(f"{fmt(joints[0]['rmse_after_1s'])} / {fmt(joints[1]['rmse_after_1s'])}"
+                       f" ({fmt(max(j['peak_abs_tau'] or 0 for j in joints), 2)} N m)"
+                       + (f" **{', '.join(flags)}**" if flags else "")
+                       + (f", {int(m['faults'])} held" if m.get("faults") else ""))
+        rows.append(row)
+    lines = ["# Robustness study (Case A variants)", "", "Generated by `simulate robustness`. Settings of the "
+             "nominal case:", "", *_settings_lines(settings), "",
+             "Each cell: RMSE over t >= 1 s of joint 1 / joint 2 [rad], (peak |tau|), then any of: "
+             "**nan torque** (the controller output a non-finite torque), **nan state**, **blew up** "
+             "(|q| or |dq| > 1e6, run stopped), **lost tracking** (max |e| over the last second > "
+             "0.2 rad); \"N held\": steps where a NaN measurement made the controller hold its torque.",
+             "", _table(header, rows), "",
+             "The mass scenarios simulate a plant derived (by `derive`, into the cache) from the robot "
+             "file with all link masses, the payload and the inertias scaled; the controllers keep the "
+             "nominal model. The halved torque limit is the plant's (actuator) limit: the "
+             "controllers are not told, so their observers see the commanded torque.", ""]
+    return "\n".join(lines)
