@@ -16,6 +16,9 @@ What the closed loops show (numbers in the assertion messages and the module's r
   almost the whole run on this arm: diag(M(q)^-1) is 280 to 1800, i.e. 5 to 30 times b0,
   outside the b/b0 range of about [0.22, 4.8] where that loop is stable (controllers.md
   1.5, paper-notes.md).  Only what is robust is tested: finite, within the limits, no fault.
+  Even on a plant that matches b0 exactly (q'' = 60 tau + f), LADRC does not recover from
+  Case A's 0.95 rad initial error: +-2 N m is only +-120 rad/s^2 there, and the saturated
+  high-gain PD (kp ~ 9e5) settles into a limit cycle on the limits (joint 2).
 * BFASMC-NN with the controllers.md defaults keeps |e| near eps, but during the 0.95 rad
   reaching transient of joint 2 its RBF weights learn far from the origin, so Gamma_hat is
   about 10 N m once the errors are small (5x the torque limit); the barrier then works
@@ -370,7 +373,7 @@ TRACKING = {
     ("bfasmc_nn", NOISE): 2 * 0.005,        # about 4.8e-3 = 0.97 eps on both joints
     ("fntsmc_leso", NOISE): 2e-4,           # about 5.5e-5
     ("computed_torque", 0.0): 1e-4,         # about 7e-6, 1.0e-5 (noise-free)
-    ("computed_torque", NOISE): 1e-2,       # about 2.2e-3, 3.0e-3: torque noise through M^-1
+    ("computed_torque", NOISE): 1e-2,       # about 2.0e-3, 2.7e-3: torque noise through M^-1
 }
 
 
@@ -383,7 +386,7 @@ def test_case_a_tracking(name, noise):
 def test_ladrc_paper_gains_on_this_arm():
     """(wo, wc, b0) = (300, 1000, 60) is stable for b/b0 in about [0.22, 4.8]; this arm's
     decentralised input gain diag(M^-1) reaches about 30 b0.  Observed: the torque is on its
-    limits on about 99.9 % of the samples and the steady RMSE is about (0.35, 0.06) rad.
+    limits on about 99.9 % of the samples and the steady RMSE is about (0.33, 0.07) rad.
     Only the robust part is asserted: finite, limited, no fault (the other test)."""
     q2 = np.linspace(-2.6, 2.6, 53)
     worst = max(np.diag(np.linalg.inv(REFERENCE.mass_matrix([0.0, x]))).max() for x in q2)
