@@ -1,24 +1,34 @@
 """The `simulate` command:
 
     simulate case-a|case-b|robustness [--controller NAME|all] [--backend python|c]
-             [--dt SECONDS] [--seed N] [--out DIR]
+             [--dt SECONDS] [--seed N] [--gains paper|matched|both] [--out DIR]
 
-writes DIR/metrics.json, DIR/timeseries_<controller>.csv, PNG figures and DIR/report.md.
+writes DIR/metrics.json, DIR/timeseries_<controller>.csv, PNG figures and DIR/report.md
+(with --gains both, the second set's files go to DIR/matched/ and DIR/report.md has both).
 """
 from __future__ import annotations
 
 import argparse
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from . import closed_loop_c, figures, scenarios, trajectories
+from . import closed_loop_c, figures, gains, scenarios, trajectories
 from .models import embedded, robot_data
 from .outputs import csv_stride, settings_block, write_metrics, write_timeseries
 from .report import case_report, robustness_report
 from .simulate import Settings, simulate
+
+
+DEFAULT_GAINS = {"case-a": "both", "case-b": "both", "robustness": "paper"}
+
+
+def gain_sets(choice: str | None, study: str) -> list[str]:
+    choice = choice or DEFAULT_GAINS[study]
+    return list(gains.GAIN_SETS) if choice == "both" else [choice]
 
 
 def parser() -> argparse.ArgumentParser:
@@ -38,6 +48,11 @@ def parser() -> argparse.ArgumentParser:
                    help="simulated time [s] (default: 15 for case-a and robustness, 5 for case-b)")
     p.add_argument("--csv-every", type=float, default=1e-3, help="time between CSV rows [s] (default 1e-3)")
     p.add_argument("--samples", type=int, default=10_000, help="Monte Carlo workspace samples (case-b)")
+    p.add_argument("--gains", choices=[*gains.GAIN_SETS, "both"], default=None,
+                   help="nominal input gains: paper (b0 = 60, DeltaM = 1/60), matched (b0_i = "
+                        "sqrt(g_min g_max) of diag(M^-1) over the joint limits), or both, paper first "
+                        f"(default: {DEFAULT_GAINS['case-a']} for case-a and case-b, "
+                        f"{DEFAULT_GAINS['robustness']} for robustness)")
     p.add_argument("--out", type=Path, default=None, help="output folder (default out/<study>)")
     return p
 
@@ -96,10 +111,13 @@ def case_b_kinematics(out: Path, samples: int, seed: int) -> tuple[list[Path], d
     return paths, info
 
 
-def run_case(study: str, args, settings: Settings, out: Path) -> dict:
+def simulate_case(study: str, args, settings: Settings, out: Path, kinematics: bool = True):
+    """One gain set: runs, CSV, figures, metrics.json and report.md in `out`; returns
+    (metrics, PNG paths, extra report text)."""
     duration = args.duration or (15.0 if study == "case-a" else scenarios.CASE_B_DURATION)
     scenario = scenarios.case_a(duration) if study == "case-a" else scenarios.case_b(duration)
-    _say(f"simulate {study}: {scenario.title}, {duration:g} s, dt = {settings.dt:g} s, backend {settings.backend}")
+    _say(f"simulate {study}: {scenario.title}, {duration:g} s, dt = {settings.dt:g} s, backend {settings.backend}, "
+         f"{settings.gains} gains")
     runs = run_all(scenario, _laws(args.controller), settings)
     stride = csv_stride(settings.dt, args.csv_every)
     for run in runs:
@@ -107,7 +125,7 @@ def run_case(study: str, args, settings: Settings, out: Path) -> dict:
     case_title = "Case A" if study == "case-a" else "Case B"
     paths = figures.case_figures(runs, out, case_title)
     extra, info = "", {}
-    if study == "case-b":
+    if study == "case-b" and kinematics:
         kinematic_paths, info = case_b_kinematics(out, args.samples, args.seed)
         shown = next((r for r in runs if r.law == "bfasmc_nn"), runs[0])
         lengths = robot_data(embedded("paper_arm_table1").robot_file).a
@@ -122,30 +140,63 @@ def run_case(study: str, args, settings: Settings, out: Path) -> dict:
                  f"kinematics puts the tip {info['goal_tip_error_m']:.1e} m from the target; q1 + q2 = "
                  f"{info['goal_orientation_deg']:.1f} deg (paper: 115 deg)\n"
                  f"- the dynamics are the Section 5 arm's; the joint trajectory is planned on Table 1\n"
-                 f"- workspace: {info['workspace_samples']} samples, {info['workspace_sampling']}")
+                 f"- workspace: {info['workspace_samples']} samples, {info['workspace_sampling']}"
+                 + (f"\n- Figure 19 (arm_frames.png, arm.gif) draws {scenarios.TITLES.get(shown.law, shown.law)}'s "
+                    f"run with {settings.gains} gains" if shown else ""))
     metrics = {"study": study, "title": scenario.title,
                "settings": settings_block(runs, {"case_b": info} if info else None),
                "controllers": {run.law: run.metrics for run in runs}}
     write_metrics(out / "metrics.json", metrics)
-    (out / "report.md").write_text(case_report(study, f"{scenario.title}: results", metrics,
-                                               [str(p) for p in paths if p.suffix == ".png"], extra))
+    pngs = [str(p) for p in paths if p.suffix == ".png"]
+    (out / "report.md").write_text(case_report(study, f"{scenario.title}: results", metrics, pngs, extra))
+    return metrics, pngs, extra
+
+
+def run_case(study: str, args, settings: Settings, out: Path) -> dict:
+    """The first gain set in `out`, any further one in `out/<set>/`; with more than one,
+    out/report.md and out/metrics.json hold all of them (the first set's figures)."""
+    first, *rest = gain_sets(args.gains, study)
+    metrics, pngs, extra = simulate_case(study, args, replace(settings, gains=first), out)
+    if not rest:
+        return metrics
+    others = []
+    for gain_set in rest:
+        folder = out / gain_set
+        folder.mkdir(parents=True, exist_ok=True)
+        other, other_pngs, _ = simulate_case(study, args, replace(settings, gains=gain_set), folder,
+                                             kinematics=False)
+        others.append((other, gain_set, other_pngs))
+    metrics["other_gain_sets"] = {folder: {"folder": folder, "settings": m["settings"], "controllers": m["controllers"]}
+                                  for m, folder, _ in others}
+    write_metrics(out / "metrics.json", metrics)
+    (out / "report.md").write_text(case_report(study, f"{metrics['title']}: results", metrics, pngs, extra, others))
     return metrics
 
 
 def run_robustness(args, settings: Settings, out: Path) -> dict:
     duration = args.duration or 15.0
-    table = {}
-    _say(f"simulate robustness: Case A variants, {duration:g} s each, backend {settings.backend}")
-    nominal_settings = None
-    for scenario in scenarios.robustness(duration, dropout_start=min(5.0, duration / 2)):
-        runs = run_all(scenario, _laws(args.controller), settings)
-        table[scenario.key] = {"title": scenario.title, "controllers": {r.law: r.metrics for r in runs},
-                               "settings": settings_block(runs)}
-        nominal_settings = nominal_settings or table[scenario.key]["settings"]
-    write_metrics(out / "metrics.json", {"study": "robustness", "scenarios": table})
-    figure = figures.robustness_bars(table, out / "robustness.png")
-    (out / "report.md").write_text(robustness_report(table, nominal_settings) + f"\n![robustness]({figure.name})\n")
-    return table
+    results, reports = {}, []
+    for gain_set in gain_sets(args.gains, "robustness"):
+        table = {}
+        _say(f"simulate robustness: Case A variants, {duration:g} s each, backend {settings.backend}, {gain_set} gains")
+        nominal_settings = None
+        for scenario in scenarios.robustness(duration, dropout_start=min(5.0, duration / 2)):
+            runs = run_all(scenario, _laws(args.controller), replace(settings, gains=gain_set))
+            table[scenario.key] = {"title": scenario.title, "controllers": {r.law: r.metrics for r in runs},
+                                   "settings": settings_block(runs)}
+            nominal_settings = nominal_settings or table[scenario.key]["settings"]
+        suffix = "" if not results else f"_{gain_set}"
+        figure = figures.robustness_bars(table, out / f"robustness{suffix}.png")
+        reports.append(robustness_report(table, nominal_settings, None if not results else gain_set)
+                       + f"\n![robustness]({figure.name})\n")
+        results[gain_set] = table
+    first = next(iter(results))
+    content = {"study": "robustness", "gains": first, "scenarios": results[first]}
+    if len(results) > 1:
+        content["other_gain_sets"] = {k: {"scenarios": v} for k, v in results.items() if k != first}
+    write_metrics(out / "metrics.json", content)
+    (out / "report.md").write_text("\n".join(reports))
+    return results[first]
 
 
 def main(argv: list[str] | None = None) -> int:

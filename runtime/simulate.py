@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import closed_loop_c
+from . import closed_loop_c, gains
 from .disturbances import draw
 from .loop import LoopInputs, LoopOutputs, run_python
 from .metrics import run_metrics
@@ -26,6 +26,7 @@ class Settings:
     seed: int = 0
     backend: str = "c"           # "c" or "python"
     integrator: str = "rk4"      # "rk4", or "adaptive" (python backend only: solve_ivp per period)
+    gains: str = "paper"         # "paper" (b0 = 60, delta_m = 1/60) or "matched" (runtime/gains.py)
 
     @property
     def rk4_substeps(self) -> int:
@@ -34,7 +35,7 @@ class Settings:
     def describe(self) -> dict:
         return {"control_period_s": self.dt, "rk4_substeps": self.rk4_substeps,
                 "rk4_step_s": self.dt / self.rk4_substeps, "seed": self.seed,
-                "backend": self.backend, "integrator": self.integrator}
+                "backend": self.backend, "integrator": self.integrator, "gains": self.gains}
 
 
 @dataclass
@@ -70,6 +71,7 @@ def prepare(scenario: Scenario, law: str, settings: Settings) -> tuple[LoopInput
     plant = plant_of(scenario)
     params = getattr(python_control(scenario.robot), f"{law}_init")()
     params["dt"] = settings.dt          # the controller's discretisation follows the period
+    params = gains.apply(params, settings.gains, scenario.robot)   # b0 / delta_m of the gain set
     limit = robot_data(plant.robot_file).torque_limit * np.asarray(scenario.limit_scale, dtype=float)
     inputs = LoopInputs(settings.dt, settings.rk4_substeps, np.array(scenario.q0, dtype=float),
                         np.array(scenario.dq0, dtype=float), reference.q, reference.dq, reference.ddq,

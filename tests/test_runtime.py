@@ -13,7 +13,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from runtime import closed_loop_c, disturbances, integrate, metrics, models, scenarios, trajectories
+from runtime import closed_loop_c, disturbances, gains, integrate, metrics, models, scenarios, trajectories
 from runtime.plant import PythonPlant, StickSlip, stick_slip_friction
 from runtime.simulate import Settings, execute, prepare, simulate
 from test_runtime_standin import write_standin
@@ -328,6 +328,68 @@ def test_perturbed_plant_is_heavier():
     np.testing.assert_allclose(m_heavy, 1.3 * m_nominal, rtol=1e-9)   # M is linear in masses and inertias
 
 
+# --- input gains ---------------------------------------------------------------------------
+
+def test_matched_input_gain_of_the_paper_arm():
+    """b0_i = sqrt(g_min_i g_max_i) of diag(M^-1) over the joint-limit box, checked by hand with
+    the generated mass_matrix: M depends on q2 only; (M^-1)_11 is smallest at q2 = pi/2 and both
+    are largest at the stretched arm q2 = 0 (paper-notes.md: about 280 to 1,800)."""
+    model, data = models.python_model(PAPER_ARM), models.robot_data(PAPER_ARM.robot_file)
+    matched = gains.matched(PAPER_ARM)
+    g_min, g_max, b0 = matched["diag_Minv_min"], matched["diag_Minv_max"], matched["b0"]
+    np.testing.assert_array_equal(b0, np.sqrt(g_min * g_max))
+    np.testing.assert_array_equal(matched["delta_m"], 1.0 / b0)
+    assert np.all(g_min < b0) and np.all(b0 < g_max)
+    g = lambda q: np.diag(np.linalg.inv(model.mass_matrix(q)))  # noqa: E731
+    np.testing.assert_allclose(g_max, g([0.3, 0.0]), rtol=1e-12)            # on the grid (odd count)
+    np.testing.assert_allclose(g_min[0], g([-1.0, np.pi / 2])[0], rtol=1e-3)  # grid step 0.026 rad
+    scan = np.array([g([0.0, x]) for x in np.linspace(data.q_min[1], data.q_max[1], 20001)])
+    np.testing.assert_allclose(g_min, scan.min(axis=0), rtol=1e-3)
+    np.testing.assert_allclose(g_max, scan.max(axis=0), rtol=1e-12)
+    for q in np.random.default_rng(1).uniform(data.q_min, data.q_max, (50, 2)):
+        assert np.all(g_min * (1 - 1e-3) <= g(q)) and np.all(g(q) <= g_max * (1 + 1e-12))
+    assert 270 < g_min.min() < 290 and 1750 < g_max.max() < 1850
+
+
+@pytest.mark.skipif(not HAVE_LAWS, reason="generated control laws missing")
+def test_gain_sets_change_only_b0_and_delta_m():
+    scenario = short(scenarios.case_a(), PAPER_ARM, 0.01)
+    matched = gains.matched(PAPER_ARM)
+    for law, field in (("fntsmc_leso", "b0"), ("ladrc", "b0"), ("bfasmc_nn", "delta_m")):
+        paper = prepare(scenario, law, Settings(gains="paper"))[0].params
+        ours = prepare(scenario, law, Settings(gains="matched"))[0].params
+        assert list(paper) == list(ours)                     # same order: the C struct layout
+        np.testing.assert_array_equal(paper[field], [60.0, 60.0] if field == "b0" else [1 / 60, 1 / 60])
+        np.testing.assert_array_equal(ours[field], matched[field])
+        for name in paper:
+            if name != field:
+                np.testing.assert_array_equal(paper[name], ours[name], err_msg=name)
+    ct = prepare(scenario, "computed_torque", Settings(gains="matched"))[0].params
+    assert all(np.array_equal(v, prepare(scenario, "computed_torque", Settings())[0].params[k]) for k, v in ct.items())
+
+
+@pytest.mark.skipif(not HAVE_LAWS, reason="generated control laws missing")
+def test_cli_gains_matched_runs_and_records_the_values(tmp_path):
+    from runtime import cli
+    out = tmp_path / "m"
+    assert cli.main(["case-a", "--gains", "matched", "--controller", "fntsmc_leso,bfasmc_nn", "--backend", "python",
+                     "--duration", "0.2", "--out", str(out)]) == 0
+    data = json.loads((out / "metrics.json").read_text())
+    recorded = data["settings"]["input_gains"]
+    matched = gains.matched(PAPER_ARM)
+    assert data["settings"]["gains"] == recorded["set"] == "matched"
+    for name in ("b0", "delta_m", "diag_Minv_min", "diag_Minv_max"):
+        np.testing.assert_allclose(recorded[name], matched[name], rtol=1e-15)
+    params = data["settings"]["controller_params"]
+    np.testing.assert_allclose(params["fntsmc_leso"]["b0"], matched["b0"], rtol=1e-15)
+    np.testing.assert_allclose(params["bfasmc_nn"]["delta_m"], matched["delta_m"], rtol=1e-15)
+    report = (out / "report.md").read_text()
+    assert report.splitlines()[0].endswith("(matched input gains)")
+    assert "input gains: **matched**" in report and f"{matched['b0'][0]:.4g}" in report
+    assert "The paper's claims beside this project's numbers" in report
+    assert not (out / "matched").exists()
+
+
 # --- the command --------------------------------------------------------------------------
 
 def test_cli_writes_the_files(standin, tmp_path, monkeypatch):
@@ -350,4 +412,13 @@ def test_cli_writes_the_files(standin, tmp_path, monkeypatch):
         assert (out_b / name).exists(), name
     rows = np.loadtxt(out_a / f"timeseries_{law}.csv", delimiter=",", skiprows=1)
     assert rows.shape == (1500, 11)
-    assert "![q1](q1.png)" in (out_a / "report.md").read_text()
+    report = (out_a / "report.md").read_text()
+    assert "![q1](q1.png)" in report
+    # the default --gains both: paper first, the matched run in matched/ and in the same report
+    assert report.index("## With the paper's gains") < report.index("## With matched input gains")
+    assert "![q1](matched/q1.png)" in report
+    for out in (out_a, out_b):
+        data = json.loads((out / "metrics.json").read_text())
+        assert data["settings"]["input_gains"]["set"] == "paper"
+        assert data["other_gain_sets"]["matched"]["settings"]["input_gains"]["set"] == "matched"
+        assert (out / "matched" / "metrics.json").exists() and (out / "matched" / "q1.png").exists()
