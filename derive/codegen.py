@@ -194,7 +194,8 @@ def _uses(programs: list[Program], kind) -> bool:
 def render_module(name: str, module: str, module_doc: str, programs: list[Program],
                   dof: int, robot_file: str, sha256: str, extra_header: str = "") -> dict[str, str]:
     """Files of one generated module (e.g. "model"): <name>_<module>.{h,c,py}."""
-    c, py = CPrinter(name), PythonPrinter()
+    safe_trig = any(arg.fields for p in programs for arg in p.spec.inputs)   # stateful controllers
+    c, py = CPrinter(name), PythonPrinter(safe_trig)
     functions = [function_context(name, p, c, py) for p in programs]
     NAME = name.upper()
     base = f"{name}_{module}"
@@ -205,6 +206,7 @@ def render_module(name: str, module: str, module_doc: str, programs: list[Progra
         "structs": struct_definitions(name, programs), "extra_header": extra_header,
         "guard": f"{base.upper()}_H", "header": f"{base}.h", "module_doc": module_doc,
         "uses_sign": _uses(programs, sp.sign),
+        "safe_trig": safe_trig,
     }
     c_code = "\n".join(t["c"] for f in functions for t in f["temporaries"]) + "\n".join(
         a["c"] for f in functions for a in f["assignments"])

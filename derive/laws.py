@@ -380,10 +380,9 @@ def computed_torque(chain, graph, dyn, sym: ControlSymbols) -> ControlLaw:
     wn, zeta = law.param("wn"), law.param("zeta")
     e, de = _errors(sym)
     v = [sym.ddqr[i] - 2 * zeta[i] * wn[i] * de[i] - wn[i] ** 2 * e[i] for i in range(n)]
-    M, C = dyn.mass_matrix(), dyn.coriolis_matrix(sym.dq)
-    G, F = dyn.gravity_torque(), dyn.friction_torque(sym.dq)
-    law.tau = [sum(M[i][j] * v[j] + C[i][j] * sym.dq[j] for j in range(n)) + G[i] + F[i]
-               for i in range(n)]
+    # M v + C dq + G + F is the inverse dynamics at the acceleration v: the recursive
+    # Newton-Euler form costs a fraction of the Coriolis matrix times dq.
+    law.tau = dyn.inverse_dynamics(sym.dq, v)
     return law
 
 

@@ -98,9 +98,13 @@ class PythonPrinter(PythonCodePrinter):
     than numpy ufuncs on scalars); sign, fmin and fmax through helpers of the generated module
     that behave as the C (sign(0) = 0, fmin/fmax ignore a NaN)."""
     RENAME = {"Abs": "abs", "sign": "_sign", "IsFinite": "isfinite"}
+    SAFE = {"sin": "_sin", "cos": "_cos", "tan": "_tan"}
 
-    def __init__(self):
+    def __init__(self, safe_trig: bool = False):
+        """safe_trig: sin/cos/tan through helpers that return NaN for an infinite argument
+        (math.sin raises), so that a controller's non-finite fallback is reached as in C."""
         super().__init__({"strict": False})
+        self.rename = {**self.RENAME, **(self.SAFE if safe_trig else {})}
 
     def _print_Symbol(self, expr):
         return expr.name
@@ -116,7 +120,7 @@ class PythonPrinter(PythonCodePrinter):
 
     def _print_Function(self, expr):
         name = type(expr).__name__
-        name = self.RENAME.get(name, name)
+        name = self.rename.get(name, name)
         return f"{name}({', '.join(self._print(a) for a in expr.args)})"
 
     _print_sin = _print_cos = _print_tan = _print_asin = _print_acos = _print_Function

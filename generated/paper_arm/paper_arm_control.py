@@ -20,6 +20,24 @@ def _floats(name, values, size):
     return values.tolist()
 
 
+def _sin(x):
+    """math.sin, but NaN for an infinite argument (math.sin raises; C returns NaN)."""
+    return sin(x) if -_INF < x < _INF else _NAN
+
+
+def _cos(x):
+    """math.cos, but NaN for an infinite argument."""
+    return cos(x) if -_INF < x < _INF else _NAN
+
+
+def _tan(x):
+    """math.tan, but NaN for an infinite argument."""
+    return tan(x) if -_INF < x < _INF else _NAN
+
+
+_INF, _NAN = float("inf"), float("nan")
+
+
 def _sign(x):
     """sign(x) with sign(0) = sign(NaN) = 0, as the C."""
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
@@ -119,89 +137,89 @@ def bfasmc_nn_step(params, state, t, q, dq, qr, dqr, ddqr):
     qr0, qr1 = _floats('qr', qr, 2)
     dqr0, dqr1 = _floats('dqr', dqr, 2)
     ddqr0, ddqr1 = _floats('ddqr', ddqr, 2)
-    t0 = q0 - qr0
-    t1 = dq0 - dqr0
-    t2 = abs(t1)
-    t3 = t2**p_gam_0
-    t4 = tanh(t1)
-    t5 = p_lam_0*t3*t4 + t0
-    t6 = abs(t5)
-    t7 = (1.0 if (t6 <= (0.5)*p_eps_0) or (s_phase_0 > 0.5) else 0.0)
-    t8 = (p_learn_after_switch_0 > 0.5)
-    t9 = (0.0 if t8 and (t7 <= 0.5) else 1.0)
+    t0 = (p_learn_after_switch_0 > 0.5)
+    t1 = q0 - qr0
+    t2 = dq0 - dqr0
+    t3 = abs(t2)
+    t4 = t3**p_gam_0
+    t5 = tanh(t2)
+    t6 = p_lam_0*t4*t5 + t1
+    t7 = abs(t6)
+    t8 = (1.0 if (t7 <= (0.5)*p_eps_0) or (s_phase_0 > 0.5) else 0.0)
+    t9 = (0.0 if t0 and (t8 <= 0.5) else 1.0)
     t10 = p_dt_0*t9
     t11 = p_eta_0*p_sigma_w_0
     t12 = (0.5)/(p_rbf_width_0*p_rbf_width_0)
-    t13 = t0/p_x_scale_0
+    t13 = t1/p_x_scale_0
     t14 = -t13
     t15 = q1 - qr1
     t16 = t15/p_x_scale_1
     t17 = -t16
-    t18 = t1/p_x_scale_2
+    t18 = t2/p_x_scale_2
     t19 = -t18
     t20 = dq1 - dqr1
     t21 = t20/p_x_scale_3
     t22 = -t21
     t23 = exp(t12*(-((-p_centres_0 - t14)*(-p_centres_0 - t14)) - ((-p_centres_0 - t17)*(-p_centres_0 - t17)) - ((-p_centres_0 - t19)*(-p_centres_0 - t19)) - ((-p_centres_0 - t22)*(-p_centres_0 - t22))))
     t24 = p_eta_0*t23
-    t25 = s_W_0 + t10*(-s_W_0*t11 - t24*t5)
+    t25 = s_W_0 + t10*(-s_W_0*t11 - t24*t6)
     t26 = exp(t12*(-((-p_centres_1 - t14)*(-p_centres_1 - t14)) - ((-p_centres_1 - t17)*(-p_centres_1 - t17)) - ((-p_centres_1 - t19)*(-p_centres_1 - t19)) - ((-p_centres_1 - t22)*(-p_centres_1 - t22))))
     t27 = p_eta_0*t26
-    t28 = s_W_2 + t10*(-s_W_2*t11 - t27*t5)
+    t28 = s_W_2 + t10*(-s_W_2*t11 - t27*t6)
     t29 = exp(t12*(-((-p_centres_2 - t14)*(-p_centres_2 - t14)) - ((-p_centres_2 - t17)*(-p_centres_2 - t17)) - ((-p_centres_2 - t19)*(-p_centres_2 - t19)) - ((-p_centres_2 - t22)*(-p_centres_2 - t22))))
     t30 = p_eta_0*t29
-    t31 = s_W_4 + t10*(-s_W_4*t11 - t30*t5)
+    t31 = s_W_4 + t10*(-s_W_4*t11 - t30*t6)
     t32 = exp(t12*(-((-p_centres_3 - t14)*(-p_centres_3 - t14)) - ((-p_centres_3 - t17)*(-p_centres_3 - t17)) - ((-p_centres_3 - t19)*(-p_centres_3 - t19)) - ((-p_centres_3 - t22)*(-p_centres_3 - t22))))
     t33 = p_eta_0*t32
-    t34 = s_W_6 + t10*(-s_W_6*t11 - t33*t5)
+    t34 = s_W_6 + t10*(-s_W_6*t11 - t33*t6)
     t35 = exp(t12*(-((-p_centres_4 - t14)*(-p_centres_4 - t14)) - ((-p_centres_4 - t17)*(-p_centres_4 - t17)) - ((-p_centres_4 - t19)*(-p_centres_4 - t19)) - ((-p_centres_4 - t22)*(-p_centres_4 - t22))))
     t36 = p_eta_0*t35
-    t37 = s_W_8 + t10*(-s_W_8*t11 - t36*t5)
+    t37 = s_W_8 + t10*(-s_W_8*t11 - t36*t6)
     t38 = exp(t12*(-((-p_centres_5 - t14)*(-p_centres_5 - t14)) - ((-p_centres_5 - t17)*(-p_centres_5 - t17)) - ((-p_centres_5 - t19)*(-p_centres_5 - t19)) - ((-p_centres_5 - t22)*(-p_centres_5 - t22))))
     t39 = p_eta_0*t38
-    t40 = s_W_10 + t10*(-s_W_10*t11 - t39*t5)
+    t40 = s_W_10 + t10*(-s_W_10*t11 - t39*t6)
     t41 = exp(t12*(-((-p_centres_6 - t14)*(-p_centres_6 - t14)) - ((-p_centres_6 - t17)*(-p_centres_6 - t17)) - ((-p_centres_6 - t19)*(-p_centres_6 - t19)) - ((-p_centres_6 - t22)*(-p_centres_6 - t22))))
     t42 = p_eta_0*t41
-    t43 = s_W_12 + t10*(-s_W_12*t11 - t42*t5)
+    t43 = s_W_12 + t10*(-s_W_12*t11 - t42*t6)
     t44 = exp(t12*(-((-p_centres_7 - t14)*(-p_centres_7 - t14)) - ((-p_centres_7 - t17)*(-p_centres_7 - t17)) - ((-p_centres_7 - t19)*(-p_centres_7 - t19)) - ((-p_centres_7 - t22)*(-p_centres_7 - t22))))
     t45 = p_eta_0*t44
-    t46 = s_W_14 + t10*(-s_W_14*t11 - t45*t5)
+    t46 = s_W_14 + t10*(-s_W_14*t11 - t45*t6)
     t47 = exp(t12*(-((-p_centres_8 - t14)*(-p_centres_8 - t14)) - ((-p_centres_8 - t17)*(-p_centres_8 - t17)) - ((-p_centres_8 - t19)*(-p_centres_8 - t19)) - ((-p_centres_8 - t22)*(-p_centres_8 - t22))))
     t48 = p_eta_0*t47
-    t49 = s_W_16 + t10*(-s_W_16*t11 - t48*t5)
+    t49 = s_W_16 + t10*(-s_W_16*t11 - t48*t6)
     t50 = exp(t12*(-((-p_centres_9 - t14)*(-p_centres_9 - t14)) - ((-p_centres_9 - t17)*(-p_centres_9 - t17)) - ((-p_centres_9 - t19)*(-p_centres_9 - t19)) - ((-p_centres_9 - t22)*(-p_centres_9 - t22))))
     t51 = p_eta_0*t50
-    t52 = s_W_18 + t10*(-s_W_18*t11 - t5*t51)
+    t52 = s_W_18 + t10*(-s_W_18*t11 - t51*t6)
     t53 = exp(t12*(-((-p_centres_10 - t14)*(-p_centres_10 - t14)) - ((-p_centres_10 - t17)*(-p_centres_10 - t17)) - ((-p_centres_10 - t19)*(-p_centres_10 - t19)) - ((-p_centres_10 - t22)*(-p_centres_10 - t22))))
     t54 = p_eta_0*t53
-    t55 = s_W_20 + t10*(-s_W_20*t11 - t5*t54)
+    t55 = s_W_20 + t10*(-s_W_20*t11 - t54*t6)
     t56 = exp(t12*(-((-p_centres_11 - t14)*(-p_centres_11 - t14)) - ((-p_centres_11 - t17)*(-p_centres_11 - t17)) - ((-p_centres_11 - t19)*(-p_centres_11 - t19)) - ((-p_centres_11 - t22)*(-p_centres_11 - t22))))
     t57 = p_eta_0*t56
-    t58 = s_W_22 + t10*(-s_W_22*t11 - t5*t57)
+    t58 = s_W_22 + t10*(-s_W_22*t11 - t57*t6)
     t59 = exp(t12*(-((-p_centres_12 - t14)*(-p_centres_12 - t14)) - ((-p_centres_12 - t17)*(-p_centres_12 - t17)) - ((-p_centres_12 - t19)*(-p_centres_12 - t19)) - ((-p_centres_12 - t22)*(-p_centres_12 - t22))))
     t60 = p_eta_0*t59
-    t61 = s_W_24 + t10*(-s_W_24*t11 - t5*t60)
+    t61 = s_W_24 + t10*(-s_W_24*t11 - t6*t60)
     t62 = exp(t12*(-((-p_centres_13 - t14)*(-p_centres_13 - t14)) - ((-p_centres_13 - t17)*(-p_centres_13 - t17)) - ((-p_centres_13 - t19)*(-p_centres_13 - t19)) - ((-p_centres_13 - t22)*(-p_centres_13 - t22))))
     t63 = p_eta_0*t62
-    t64 = s_W_26 + t10*(-s_W_26*t11 - t5*t63)
+    t64 = s_W_26 + t10*(-s_W_26*t11 - t6*t63)
     t65 = exp(t12*(-((-p_centres_14 - t14)*(-p_centres_14 - t14)) - ((-p_centres_14 - t17)*(-p_centres_14 - t17)) - ((-p_centres_14 - t19)*(-p_centres_14 - t19)) - ((-p_centres_14 - t22)*(-p_centres_14 - t22))))
     t66 = p_eta_0*t65
-    t67 = s_W_28 + t10*(-s_W_28*t11 - t5*t66)
+    t67 = s_W_28 + t10*(-s_W_28*t11 - t6*t66)
     t68 = exp(t12*(-((-p_centres_15 - t14)*(-p_centres_15 - t14)) - ((-p_centres_15 - t17)*(-p_centres_15 - t17)) - ((-p_centres_15 - t19)*(-p_centres_15 - t19)) - ((-p_centres_15 - t22)*(-p_centres_15 - t22))))
     t69 = p_eta_0*t68
-    t70 = s_W_30 + t10*(-s_W_30*t11 - t5*t69)
+    t70 = s_W_30 + t10*(-s_W_30*t11 - t6*t69)
     t71 = exp(t12*(-((-p_centres_16 - t14)*(-p_centres_16 - t14)) - ((-p_centres_16 - t17)*(-p_centres_16 - t17)) - ((-p_centres_16 - t19)*(-p_centres_16 - t19)) - ((-p_centres_16 - t22)*(-p_centres_16 - t22))))
     t72 = p_eta_0*t71
-    t73 = s_W_32 + t10*(-s_W_32*t11 - t5*t72)
+    t73 = s_W_32 + t10*(-s_W_32*t11 - t6*t72)
     t74 = exp(t12*(-((-p_centres_17 - t14)*(-p_centres_17 - t14)) - ((-p_centres_17 - t17)*(-p_centres_17 - t17)) - ((-p_centres_17 - t19)*(-p_centres_17 - t19)) - ((-p_centres_17 - t22)*(-p_centres_17 - t22))))
     t75 = p_eta_0*t74
-    t76 = s_W_34 + t10*(-s_W_34*t11 - t5*t75)
+    t76 = s_W_34 + t10*(-s_W_34*t11 - t6*t75)
     t77 = exp(t12*(-((-p_centres_18 - t14)*(-p_centres_18 - t14)) - ((-p_centres_18 - t17)*(-p_centres_18 - t17)) - ((-p_centres_18 - t19)*(-p_centres_18 - t19)) - ((-p_centres_18 - t22)*(-p_centres_18 - t22))))
     t78 = p_eta_0*t77
-    t79 = s_W_36 + t10*(-s_W_36*t11 - t5*t78)
+    t79 = s_W_36 + t10*(-s_W_36*t11 - t6*t78)
     t80 = exp(t12*(-((-p_centres_19 - t14)*(-p_centres_19 - t14)) - ((-p_centres_19 - t17)*(-p_centres_19 - t17)) - ((-p_centres_19 - t19)*(-p_centres_19 - t19)) - ((-p_centres_19 - t22)*(-p_centres_19 - t22))))
     t81 = p_eta_0*t80
-    t82 = s_W_38 + t10*(-s_W_38*t11 - t5*t81)
+    t82 = s_W_38 + t10*(-s_W_38*t11 - t6*t81)
     t83 = sqrt((t25*t25) + (t28*t28) + (t31*t31) + (t34*t34) + (t37*t37) + (t40*t40) + (t43*t43) + (t46*t46) + (t49*t49) + (t52*t52) + (t55*t55) + (t58*t58) + (t61*t61) + (t64*t64) + (t67*t67) + (t70*t70) + (t73*t73) + (t76*t76) + (t79*t79) + (t82*t82))
     t84 = p_w_max_0/_fmax(p_w_max_0, t83)
     t85 = isfinite(ddqr0) and isfinite(ddqr1) and isfinite(dq0) and isfinite(dq1) and isfinite(dqr0) and isfinite(dqr1) and isfinite(q0) and isfinite(q1) and isfinite(qr0) and isfinite(qr1) and isfinite(t)
@@ -211,7 +229,7 @@ def bfasmc_nn_step(params, state, t, q, dq, qr, dqr, ddqr):
     t89 = p_lam_1*t87*t88 + t15
     t90 = abs(t89)
     t91 = (1.0 if (t90 <= (0.5)*p_eps_1) or (s_phase_1 > 0.5) else 0.0)
-    t92 = (0.0 if t8 and (t91 <= 0.5) else 1.0)
+    t92 = (0.0 if t0 and (t91 <= 0.5) else 1.0)
     t93 = p_dt_0*t92
     t94 = s_W_1 + t93*(-s_W_1*t11 - t24*t89)
     t95 = s_W_3 + t93*(-s_W_3*t11 - t27*t89)
@@ -235,9 +253,9 @@ def bfasmc_nn_step(params, state, t, q, dq, qr, dqr, ddqr):
     t113 = s_W_39 + t93*(-s_W_39*t11 - t81*t89)
     t114 = sqrt((t100*t100) + (t101*t101) + (t102*t102) + (t103*t103) + (t104*t104) + (t105*t105) + (t106*t106) + (t107*t107) + (t108*t108) + (t109*t109) + (t110*t110) + (t111*t111) + (t112*t112) + (t113*t113) + (t94*t94) + (t95*t95) + (t96*t96) + (t97*t97) + (t98*t98) + (t99*t99))
     t115 = p_w_max_0/_fmax(p_w_max_0, t114)
-    t116 = (t7 > 0.5)
+    t116 = (t8 > 0.5)
     t117 = (t91 > 0.5)
-    t118 = _fmin(t6, 0.999*p_eps_0)
+    t118 = _fmin(t7, 0.999*p_eps_0)
     t119 = (p_L_0*t118/(p_eps_0 - t118) if t116 else s_k_hat_0)
     t120 = _fmin(t90, 0.999*p_eps_1)
     t121 = (p_L_1*t120/(p_eps_1 - t120) if t117 else s_k_hat_1)
@@ -246,14 +264,14 @@ def bfasmc_nn_step(params, state, t, q, dq, qr, dqr, ddqr):
     t124 = (1.0/p_lam_0)
     t125 = -p_psi_max_0
     t126 = (p_psi_mode_0 > 0.5)
-    t127 = (_fmin(p_psi_max_0, _fmax(t125, t1*t124/_fmax(p_rho_min_0, p_gam_0*t2**(p_gam_0 - 1.0)*abs(t4) + t3*(1.0 - (t4*t4))))) if t126 else t124*t2**(2.0 - p_gam_0)*_sign(t1)/p_gam_0)
-    t128 = (_sign(t5) if t116 else tanh(t5/(p_eps_0*p_phi_frac_0)))
-    t129 = (_fmin(p_tau_max_0, _fmax(-p_tau_max_0, p_delta_m_0*(ddqr0 - p_k_s_0*t5 - t127) - t119*t128 + t122)) if t85 else s_tau_prev_0)
+    t127 = (_fmin(p_psi_max_0, _fmax(t125, t124*t2/_fmax(p_rho_min_0, p_gam_0*t3**(p_gam_0 - 1.0)*abs(t5) + t4*(1.0 - (t5*t5))))) if t126 else t124*t3**(2.0 - p_gam_0)*_sign(t2)/p_gam_0)
+    t128 = (_sign(t6) if t116 else tanh(t6/(p_eps_0*p_phi_frac_0)))
+    t129 = (_fmin(p_tau_max_0, _fmax(-p_tau_max_0, p_delta_m_0*(ddqr0 - p_k_s_0*t6 - t127) - t119*t128 + t122)) if t85 else s_tau_prev_0)
     t130 = (1.0/p_lam_1)
     t131 = (_fmin(p_psi_max_0, _fmax(t125, t130*t20/_fmax(p_rho_min_0, p_gam_1*t86**(p_gam_1 - 1.0)*abs(t88) + t87*(1.0 - (t88*t88))))) if t126 else t130*t86**(2.0 - p_gam_1)*_sign(t20)/p_gam_1)
     t132 = (_sign(t89) if t117 else tanh(t89/(p_eps_1*p_phi_frac_1)))
     t133 = (_fmin(p_tau_max_1, _fmax(-p_tau_max_1, p_delta_m_1*(ddqr1 - p_k_s_1*t89 - t131) - t121*t132 + t123)) if t85 else s_tau_prev_1)
-    return {"W": np.array([[(t25*t84 if t85 else s_W_0), (t115*t94 if t85 else s_W_1)], [(t28*t84 if t85 else s_W_2), (t115*t95 if t85 else s_W_3)], [(t31*t84 if t85 else s_W_4), (t115*t96 if t85 else s_W_5)], [(t34*t84 if t85 else s_W_6), (t115*t97 if t85 else s_W_7)], [(t37*t84 if t85 else s_W_8), (t115*t98 if t85 else s_W_9)], [(t40*t84 if t85 else s_W_10), (t115*t99 if t85 else s_W_11)], [(t43*t84 if t85 else s_W_12), (t100*t115 if t85 else s_W_13)], [(t46*t84 if t85 else s_W_14), (t101*t115 if t85 else s_W_15)], [(t49*t84 if t85 else s_W_16), (t102*t115 if t85 else s_W_17)], [(t52*t84 if t85 else s_W_18), (t103*t115 if t85 else s_W_19)], [(t55*t84 if t85 else s_W_20), (t104*t115 if t85 else s_W_21)], [(t58*t84 if t85 else s_W_22), (t105*t115 if t85 else s_W_23)], [(t61*t84 if t85 else s_W_24), (t106*t115 if t85 else s_W_25)], [(t64*t84 if t85 else s_W_26), (t107*t115 if t85 else s_W_27)], [(t67*t84 if t85 else s_W_28), (t108*t115 if t85 else s_W_29)], [(t70*t84 if t85 else s_W_30), (t109*t115 if t85 else s_W_31)], [(t73*t84 if t85 else s_W_32), (t110*t115 if t85 else s_W_33)], [(t76*t84 if t85 else s_W_34), (t111*t115 if t85 else s_W_35)], [(t79*t84 if t85 else s_W_36), (t112*t115 if t85 else s_W_37)], [(t82*t84 if t85 else s_W_38), (t113*t115 if t85 else s_W_39)]]), "k_hat": np.array([(p_dt_0*(0.0 if t116 else p_delta_0*t6*exp(p_alpha_0*_fmin(10.0, t6))) + s_k_hat_0 if t85 else s_k_hat_0), (p_dt_0*(0.0 if t117 else p_delta_1*t90*exp(p_alpha_1*_fmin(10.0, t90))) + s_k_hat_1 if t85 else s_k_hat_1)]), "phase": np.array([(t7 if t85 else s_phase_0), (t91 if t85 else s_phase_1)]), "t_bar": np.array([((t if t116 and (s_phase_0 <= 0.5) else s_t_bar_0) if t85 else s_t_bar_0), ((t if t117 and (s_phase_1 <= 0.5) else s_t_bar_1) if t85 else s_t_bar_1)]), "violations": np.array([(s_violations_0 + (1.0 if t116 and (p_eps_0 <= t6) else 0.0) if t85 else s_violations_0), (s_violations_1 + (1.0 if t117 and (p_eps_1 <= t90) else 0.0) if t85 else s_violations_1)]), "s": np.array([(t5 if t85 else s_s_0), (t89 if t85 else s_s_1)]), "k": np.array([(t119 if t85 else s_k_0), (t121 if t85 else s_k_1)]), "gamma_hat": np.array([(t122 if t85 else s_gamma_hat_0), (t123 if t85 else s_gamma_hat_1)]), "tau_prev": np.array([t129, t133]), "faults": (s_faults_0 if t85 else s_faults_0 + 1.0)}, np.array([t129, t133])
+    return {"W": np.array([[(t25*t84 if t85 else s_W_0), (t115*t94 if t85 else s_W_1)], [(t28*t84 if t85 else s_W_2), (t115*t95 if t85 else s_W_3)], [(t31*t84 if t85 else s_W_4), (t115*t96 if t85 else s_W_5)], [(t34*t84 if t85 else s_W_6), (t115*t97 if t85 else s_W_7)], [(t37*t84 if t85 else s_W_8), (t115*t98 if t85 else s_W_9)], [(t40*t84 if t85 else s_W_10), (t115*t99 if t85 else s_W_11)], [(t43*t84 if t85 else s_W_12), (t100*t115 if t85 else s_W_13)], [(t46*t84 if t85 else s_W_14), (t101*t115 if t85 else s_W_15)], [(t49*t84 if t85 else s_W_16), (t102*t115 if t85 else s_W_17)], [(t52*t84 if t85 else s_W_18), (t103*t115 if t85 else s_W_19)], [(t55*t84 if t85 else s_W_20), (t104*t115 if t85 else s_W_21)], [(t58*t84 if t85 else s_W_22), (t105*t115 if t85 else s_W_23)], [(t61*t84 if t85 else s_W_24), (t106*t115 if t85 else s_W_25)], [(t64*t84 if t85 else s_W_26), (t107*t115 if t85 else s_W_27)], [(t67*t84 if t85 else s_W_28), (t108*t115 if t85 else s_W_29)], [(t70*t84 if t85 else s_W_30), (t109*t115 if t85 else s_W_31)], [(t73*t84 if t85 else s_W_32), (t110*t115 if t85 else s_W_33)], [(t76*t84 if t85 else s_W_34), (t111*t115 if t85 else s_W_35)], [(t79*t84 if t85 else s_W_36), (t112*t115 if t85 else s_W_37)], [(t82*t84 if t85 else s_W_38), (t113*t115 if t85 else s_W_39)]]), "k_hat": np.array([(p_dt_0*(0.0 if t116 else p_delta_0*t7*exp(p_alpha_0*_fmin(10.0, t7))) + s_k_hat_0 if t85 else s_k_hat_0), (p_dt_0*(0.0 if t117 else p_delta_1*t90*exp(p_alpha_1*_fmin(10.0, t90))) + s_k_hat_1 if t85 else s_k_hat_1)]), "phase": np.array([(t8 if t85 else s_phase_0), (t91 if t85 else s_phase_1)]), "t_bar": np.array([((t if t116 and (s_phase_0 <= 0.5) else s_t_bar_0) if t85 else s_t_bar_0), ((t if t117 and (s_phase_1 <= 0.5) else s_t_bar_1) if t85 else s_t_bar_1)]), "violations": np.array([(s_violations_0 + (1.0 if t116 and (p_eps_0 <= t7) else 0.0) if t85 else s_violations_0), (s_violations_1 + (1.0 if t117 and (p_eps_1 <= t90) else 0.0) if t85 else s_violations_1)]), "s": np.array([(t6 if t85 else s_s_0), (t89 if t85 else s_s_1)]), "k": np.array([(t119 if t85 else s_k_0), (t121 if t85 else s_k_1)]), "gamma_hat": np.array([(t122 if t85 else s_gamma_hat_0), (t123 if t85 else s_gamma_hat_1)]), "tau_prev": np.array([t129, t133]), "faults": (s_faults_0 if t85 else s_faults_0 + 1.0)}, np.array([t129, t133])
 
 
 def fntsmc_leso_init():
@@ -495,41 +513,37 @@ def computed_torque_step(params, state, t, q, dq, qr, dqr, ddqr):
     qr0, qr1 = _floats('qr', qr, 2)
     dqr0, dqr1 = _floats('dqr', dqr, 2)
     ddqr0, ddqr1 = _floats('ddqr', ddqr, 2)
-    t0 = 0.002*dq0 + 0.01*_sign(dq0)
-    t1 = sin(q1)
-    t2 = 0.05740000000000001*t1
-    t3 = sin(q0)
-    t4 = 9.8*t3
-    t5 = cos(q1)
-    t6 = 0.05740000000000001*t5
-    t7 = t6 + 0.029041
-    t8 = t7 + 0.00445
-    t9 = cos(q0)
-    t10 = 9.8*t9
-    t11 = -t10*t8 + t2*t4
-    t12 = ddqr0 - (p_wn_0*p_wn_0)*(q0 - qr0) - 2.0*p_wn_0*p_zeta_0*(dq0 - dqr0)
-    t13 = 0.226*t6 + 0.020161633
-    t14 = t13 + 0.0003175
-    t15 = 0.113*dq0
-    t16 = t1*t15
-    t17 = 0.05740000000000001*t16
-    t18 = t15*t5
-    t19 = 0.257*t18
-    t20 = dq0 + dq1
-    t21 = t19 + 0.05740000000000001*t20
-    t22 = 0.257*t16
-    t23 = t1*t21 - t22*t5
-    t24 = t17 - 0.113*t23
-    t25 = 0.113*t6 + 0.016880000000000003
-    t26 = (p_wn_1*p_wn_1)*(q1 - qr1)
-    t27 = p_wn_1*p_zeta_1*(dq1 - dqr1)
-    t28 = t19 - t21
-    t29 = t1*t28
-    t30 = -0.113*t29
-    t31 = isfinite(ddqr0) and isfinite(ddqr1) and isfinite(dq0) and isfinite(dq1) and isfinite(dqr0) and isfinite(dqr1) and isfinite(q0) and isfinite(q1) and isfinite(qr0) and isfinite(qr1) and isfinite(t)
-    t32 = (_fmin(p_tau_max_0, _fmax(-p_tau_max_0, dq0*t24 - dq1*t30 + t0 - t11 + t12*t14 + t25*(ddqr1 - t26 - 2.0*t27))) if t31 else s_tau_prev_0)
-    t33 = 0.002*dq1 + 0.01*_sign(dq1)
-    t34 = t1*t4 - t10*t5
-    t35 = 0.05740000000000001*t34
-    t36 = (_fmin(p_tau_max_1, _fmax(-p_tau_max_1, 0.016880000000000003*ddqr1 + dq0*t17 + t12*t25 - 0.016880000000000003*t26 - 0.033760000000000005*t27 + t33 - t35)) if t31 else s_tau_prev_1)
-    return {"tau_prev": np.array([t32, t36]), "faults": (s_faults_0 if t31 else s_faults_0 + 1.0)}, np.array([t32, t36])
+    t0 = -ddqr0 + (p_wn_0*p_wn_0)*(q0 - qr0) + 2.0*p_wn_0*p_zeta_0*(dq0 - dqr0)
+    t1 = _cos(q0)
+    t2 = 9.8*t1
+    t3 = 0.0003175*t0 - 0.00445*t2
+    t4 = -ddqr1 + (p_wn_1*p_wn_1)*(q1 - qr1) + 2.0*p_wn_1*p_zeta_1*(dq1 - dqr1) + t0
+    t5 = _sin(q1)
+    t6 = _sin(q0)
+    t7 = 9.8*t6
+    t8 = -0.113*t0 + t2
+    t9 = _cos(q1)
+    t10 = t5*t7 - t8*t9
+    t11 = 0.113*dq0
+    t12 = t11*t5
+    t13 = dq1*t12 + t10
+    t14 = t11*t9
+    t15 = 0.257*t12
+    t16 = dq0 + dq1
+    t17 = 0.257*t14 + 0.05740000000000001*t16
+    t18 = -t12*t17 + 0.05740000000000001*t13 + t14*t15 + 0.016880000000000003*t4
+    t19 = t5*t8 + t7*t9
+    t20 = dq1*t14 + t19
+    t21 = -t16*t17 + 0.257*t20
+    t22 = 0.257*t13 - t15*t16 + 0.05740000000000001*t4
+    t23 = t21*t5 - t22*t9
+    t24 = t18 - 0.113*t23
+    t25 = t24 + t3
+    t26 = 0.002*dq0 + 0.01*_sign(dq0)
+    t27 = t25 - t26
+    t28 = isfinite(ddqr0) and isfinite(ddqr1) and isfinite(dq0) and isfinite(dq1) and isfinite(dqr0) and isfinite(dqr1) and isfinite(q0) and isfinite(q1) and isfinite(qr0) and isfinite(qr1) and isfinite(t)
+    t29 = (_fmin(p_tau_max_0, _fmax(-p_tau_max_0, -t27)) if t28 else s_tau_prev_0)
+    t30 = 0.002*dq1 + 0.01*_sign(dq1)
+    t31 = t18 - t30
+    t32 = (_fmin(p_tau_max_1, _fmax(-p_tau_max_1, -t31)) if t28 else s_tau_prev_1)
+    return {"tau_prev": np.array([t29, t32]), "faults": (s_faults_0 if t28 else s_faults_0 + 1.0)}, np.array([t29, t32])

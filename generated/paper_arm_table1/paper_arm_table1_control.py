@@ -20,6 +20,24 @@ def _floats(name, values, size):
     return values.tolist()
 
 
+def _sin(x):
+    """math.sin, but NaN for an infinite argument (math.sin raises; C returns NaN)."""
+    return sin(x) if -_INF < x < _INF else _NAN
+
+
+def _cos(x):
+    """math.cos, but NaN for an infinite argument."""
+    return cos(x) if -_INF < x < _INF else _NAN
+
+
+def _tan(x):
+    """math.tan, but NaN for an infinite argument."""
+    return tan(x) if -_INF < x < _INF else _NAN
+
+
+_INF, _NAN = float("inf"), float("nan")
+
+
 def _sign(x):
     """sign(x) with sign(0) = sign(NaN) = 0, as the C."""
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
@@ -495,41 +513,37 @@ def computed_torque_step(params, state, t, q, dq, qr, dqr, ddqr):
     qr0, qr1 = _floats('qr', qr, 2)
     dqr0, dqr1 = _floats('dqr', dqr, 2)
     ddqr0, ddqr1 = _floats('ddqr', ddqr, 2)
-    t0 = 0.002*dq0 + 0.01*_sign(dq0)
-    t1 = sin(q1)
-    t2 = 0.05494*t1
-    t3 = sin(q0)
-    t4 = 9.8*t3
-    t5 = cos(q1)
-    t6 = 0.05494*t5
-    t7 = t6 + 0.049087
-    t8 = t7 + 0.004450000000000001
-    t9 = cos(q0)
-    t10 = 9.8*t9
-    t11 = -t10*t8 + t2*t4
-    t12 = ddqr0 - (p_wn_0*p_wn_0)*(q0 - qr0) - 2.0*p_wn_0*p_zeta_0*(dq0 - dqr0)
-    t13 = 0.382*t6 + 0.024489337000000003
-    t14 = t13 + 0.00031750000000000013
-    t15 = 0.191*dq0
-    t16 = t1*t15
-    t17 = 0.05494*t16
-    t18 = t15*t5
-    t19 = 0.257*t18
-    t20 = dq0 + dq1
-    t21 = t19 + 0.05494*t20
-    t22 = 0.257*t16
-    t23 = t1*t21 - t22*t5
-    t24 = t17 - 0.191*t23
-    t25 = 0.191*t6 + 0.01511372
-    t26 = (p_wn_1*p_wn_1)*(q1 - qr1)
-    t27 = p_wn_1*p_zeta_1*(dq1 - dqr1)
-    t28 = t19 - t21
-    t29 = t1*t28
-    t30 = -0.191*t29
-    t31 = isfinite(ddqr0) and isfinite(ddqr1) and isfinite(dq0) and isfinite(dq1) and isfinite(dqr0) and isfinite(dqr1) and isfinite(q0) and isfinite(q1) and isfinite(qr0) and isfinite(qr1) and isfinite(t)
-    t32 = (_fmin(p_tau_max_0, _fmax(-p_tau_max_0, dq0*t24 - dq1*t30 + t0 - t11 + t12*t14 + t25*(ddqr1 - t26 - 2.0*t27))) if t31 else s_tau_prev_0)
-    t33 = 0.002*dq1 + 0.01*_sign(dq1)
-    t34 = t1*t4 - t10*t5
-    t35 = 0.05494*t34
-    t36 = (_fmin(p_tau_max_1, _fmax(-p_tau_max_1, 0.01511372*ddqr1 + dq0*t17 + t12*t25 - 0.01511372*t26 - 0.03022744*t27 + t33 - t35)) if t31 else s_tau_prev_1)
-    return {"tau_prev": np.array([t32, t36]), "faults": (s_faults_0 if t31 else s_faults_0 + 1.0)}, np.array([t32, t36])
+    t0 = -ddqr0 + (p_wn_0*p_wn_0)*(q0 - qr0) + 2.0*p_wn_0*p_zeta_0*(dq0 - dqr0)
+    t1 = _cos(q0)
+    t2 = 9.8*t1
+    t3 = 0.00031750000000000013*t0 - 0.004450000000000001*t2
+    t4 = -ddqr1 + (p_wn_1*p_wn_1)*(q1 - qr1) + 2.0*p_wn_1*p_zeta_1*(dq1 - dqr1) + t0
+    t5 = _sin(q1)
+    t6 = _sin(q0)
+    t7 = 9.8*t6
+    t8 = -0.191*t0 + t2
+    t9 = _cos(q1)
+    t10 = t5*t7 - t8*t9
+    t11 = 0.191*dq0
+    t12 = t11*t5
+    t13 = dq1*t12 + t10
+    t14 = t11*t9
+    t15 = 0.257*t12
+    t16 = dq0 + dq1
+    t17 = 0.257*t14 + 0.05494*t16
+    t18 = -t12*t17 + 0.05494*t13 + t14*t15 + 0.01511372*t4
+    t19 = t5*t8 + t7*t9
+    t20 = dq1*t14 + t19
+    t21 = -t16*t17 + 0.257*t20
+    t22 = 0.257*t13 - t15*t16 + 0.05494*t4
+    t23 = t21*t5 - t22*t9
+    t24 = t18 - 0.191*t23
+    t25 = t24 + t3
+    t26 = 0.002*dq0 + 0.01*_sign(dq0)
+    t27 = t25 - t26
+    t28 = isfinite(ddqr0) and isfinite(ddqr1) and isfinite(dq0) and isfinite(dq1) and isfinite(dqr0) and isfinite(dqr1) and isfinite(q0) and isfinite(q1) and isfinite(qr0) and isfinite(qr1) and isfinite(t)
+    t29 = (_fmin(p_tau_max_0, _fmax(-p_tau_max_0, -t27)) if t28 else s_tau_prev_0)
+    t30 = 0.002*dq1 + 0.01*_sign(dq1)
+    t31 = t18 - t30
+    t32 = (_fmin(p_tau_max_1, _fmax(-p_tau_max_1, -t31)) if t28 else s_tau_prev_1)
+    return {"tau_prev": np.array([t29, t32]), "faults": (s_faults_0 if t28 else s_faults_0 + 1.0)}, np.array([t29, t32])
