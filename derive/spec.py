@@ -67,7 +67,7 @@ def lower(spec: FunctionSpec, graph: Graph) -> Program:
     defs = _needed_definitions(graph, [e for out in spec.outputs for e in out.expressions])
     def_symbols = list(defs)
     exprs = [defs[s] for s in def_symbols] + [sp.sympify(e) for out in spec.outputs for e in out.expressions]
-    replacements, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_c", real=True), order="none")
+    replacements, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_c", real=True), order="canonical")
     assignments = dict(replacements)
     assignments.update(zip(def_symbols, reduced[:len(def_symbols)]))
     flat_outputs = reduced[len(def_symbols):]
@@ -108,7 +108,7 @@ def _symbols_in(expr):
     changes with the hash seed: generated files must not)."""
     if expr.is_Symbol:
         return [expr]
-    return [a for a in sp.preorder_traversal(expr) if a.is_Symbol]
+    return [a for a in sp.preorder_traversal(expr, keys=True) if a.is_Symbol]
 
 
 def _topological(assignments: dict, roots) -> list:

@@ -1,5 +1,8 @@
 """The checked-in generated/ tree is what `derive` produces today, byte for byte."""
 import difflib
+import os
+import subprocess
+import sys
 
 import pytest
 
@@ -32,6 +35,14 @@ def test_checked_in_code_is_fresh(path):
     assert not problems, ("generated/ is stale; run `derive` to refresh it.\n" + "\n".join(problems))
 
 
-def test_derive_is_deterministic():
-    robot = load_robot(EMBEDDED_ROBOTS[0])
-    assert run(robot).files == run(robot).files
+def test_derive_is_deterministic_across_processes(tmp_path):
+    """Same robot file, same bytes, whatever the hash seed of the process (set iteration
+    order must never reach the output)."""
+    outputs = []
+    for seed in ("1", "2"):
+        out = tmp_path / seed
+        env = {**os.environ, "PYTHONHASHSEED": seed}
+        subprocess.run([sys.executable, "-m", "derive", "-q", str(EMBEDDED_ROBOTS[0]), "--out", str(out)],
+                       check=True, env=env, cwd=ROOT)
+        outputs.append({p.name: p.read_bytes() for p in sorted(out.iterdir())})
+    assert outputs[0] == outputs[1]
