@@ -11,19 +11,15 @@ checked against things that share none of its code:
 from __future__ import annotations
 
 import dataclasses
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-HERE = Path(__file__).resolve().parent
-for _p in (HERE.parent, HERE):          # the repo (derive) and tests/ (reference)
-    if str(_p) not in sys.path:
-        sys.path.insert(0, str(_p))
+from derive.robot import Friction, load_robot
+from reference import PinocchioReference, base_transform, random_state
 
-from derive.robot import Friction, load_robot  # noqa: E402
-from reference import PinocchioReference, base_transform, random_state  # noqa: E402
+HERE = Path(__file__).resolve().parent
 
 ROBOT_FILES = sorted((HERE / "robots").glob("*.yaml"))
 NAMES = [p.stem for p in ROBOT_FILES]

@@ -20,8 +20,7 @@ from test_runtime_standin import write_standin
 
 PAPER_ARM = models.embedded("paper_arm")
 TABLE1 = models.embedded("paper_arm_table1")
-HAVE_LAWS = PAPER_ARM.control(".py").exists() and PAPER_ARM.control(".c").exists()
-REAL_LAWS = list(scenarios.CONTROLLERS) if HAVE_LAWS else []
+REAL_LAWS = list(scenarios.CONTROLLERS)
 needs_cc = pytest.mark.skipif(not closed_loop_c.available(), reason="no C compiler")
 
 
@@ -351,7 +350,6 @@ def test_matched_input_gain_of_the_paper_arm():
     assert 270 < g_min.min() < 290 and 1750 < g_max.max() < 1850
 
 
-@pytest.mark.skipif(not HAVE_LAWS, reason="generated control laws missing")
 def test_gain_sets_change_only_b0_and_delta_m():
     scenario = short(scenarios.case_a(), PAPER_ARM, 0.01)
     matched = gains.matched(PAPER_ARM)
@@ -368,7 +366,6 @@ def test_gain_sets_change_only_b0_and_delta_m():
     assert all(np.array_equal(v, prepare(scenario, "computed_torque", Settings())[0].params[k]) for k, v in ct.items())
 
 
-@pytest.mark.skipif(not HAVE_LAWS, reason="generated control laws missing")
 def test_cli_gains_matched_runs_and_records_the_values(tmp_path):
     from runtime import cli
     out = tmp_path / "m"
