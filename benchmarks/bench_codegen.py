@@ -1,7 +1,7 @@
 """Generated-code benchmark: for each model function of a robot, the operation count, the
 nanoseconds per call of Talon's generated C and of CasADi's generated C of the same
 functions (both -O2, a C loop of >= 10^6 calls over 64 pre-drawn random inputs, no Python in
-the loop), and the microseconds per call of the generated Python, all in one run.
+the loop; the two alternate five times and the best of each is kept), and the microseconds per call of the generated Python, all in one run.
 
     python benchmarks/bench_codegen.py [ROBOT.yaml ...] [--calls N]
 """
@@ -64,22 +64,27 @@ int main(void) {{
 
 BODY = r"""
     {{
-        double t0 = now();
-        for (long k = 0; k < calls; ++k) {{
-            const double (*x)[{n}] = inputs[k & {mask}];
-            {name}_{function}({talon_args}out);
-            sink += out[0];
+        double best_talon = 1e30, best_casadi = 1e30;
+        for (int rep = 0; rep < 5; ++rep) {{     /* alternate, keep the best of five */
+            double t0 = now();
+            for (long k = 0; k < calls; ++k) {{
+                const double (*x)[{n}] = inputs[k & {mask}];
+                {name}_{function}({talon_args}out);
+                sink += out[0];
+            }}
+            double t1 = now();
+            for (long k = 0; k < calls; ++k) {{
+                const double (*x)[{n}] = inputs[k & {mask}];
+                {arg_setup}
+                res[0] = out;
+                casadi_{function}(arg, res, iw, w, 0);
+                sink += out[0];
+            }}
+            double t2 = now();
+            if (t1 - t0 < best_talon) best_talon = t1 - t0;
+            if (t2 - t1 < best_casadi) best_casadi = t2 - t1;
         }}
-        double t1 = now();
-        for (long k = 0; k < calls; ++k) {{
-            const double (*x)[{n}] = inputs[k & {mask}];
-            {arg_setup}
-            res[0] = out;
-            casadi_{function}(arg, res, iw, w, 0);
-            sink += out[0];
-        }}
-        double t2 = now();
-        printf("%s %.2f %.2f\n", "{function}", (t1 - t0) * 1e9 / (double)calls, (t2 - t1) * 1e9 / (double)calls);
+        printf("%s %.2f %.2f\n", "{function}", best_talon * 1e9 / (double)calls, best_casadi * 1e9 / (double)calls);
     }}
 """
 
@@ -134,7 +139,7 @@ def python_timings(folder: Path, result) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("robots", nargs="*", type=Path)
-    parser.add_argument("--calls", type=int, default=2_000_000)
+    parser.add_argument("--calls", type=int, default=1_000_000)
     args = parser.parse_args()
     for path in args.robots or DEFAULT:
         robot = load_robot(path)
@@ -145,7 +150,7 @@ def main() -> None:
             c = c_timings(result, folder, args.calls)
             py = python_timings(folder, result)
         ops = {p.spec.name: p.ops["total"] for p in result.programs}
-        print(f"\n{robot.name} ({robot.dof} joints), {args.calls:,} calls per C function")
+        print(f"\n{robot.name} ({robot.dof} joints), best of 5 x {args.calls:,} calls per C function")
         print(f"{'function':<20} {'ops':>6} {'Talon C ns':>11} {'CasADi C ns':>12} {'ratio':>6} {'Python us':>10}")
         for fname in FUNCTIONS:
             talon, casadi_ns = c[fname]
