@@ -20,7 +20,49 @@ def float_literal(x) -> str:
     return text if any(ch in text for ch in ".en") else text + ".0"
 
 
-class CPrinter(C99CodePrinter):
+class _Branches:
+    """Min, Max, Piecewise and booleans: one logic for both languages, which differ only in
+    spelling (set by each printer: fmin, fmax, true, false, ternary)."""
+
+    def _print_Min(self, expr):
+        return self._nest(self.fmin, [self._print(a) for a in expr.args])
+
+    def _print_Max(self, expr):
+        return self._nest(self.fmax, [self._print(a) for a in expr.args])
+
+    @staticmethod
+    def _nest(function: str, args: list[str]) -> str:
+        text = args[-1]
+        for a in reversed(args[:-1]):
+            text = f"{function}({a}, {text})"
+        return text
+
+    def _print_Piecewise(self, expr):
+        *cases, (last, _) = expr.args
+        text = self._print(last)
+        for value, condition in reversed(cases):
+            text = self.ternary(self._print(condition), self._print(value), text)
+        return text
+
+    def _print_IsFinite(self, expr):
+        return f"isfinite({self._print(expr.args[0])})"
+
+    def _print_BooleanTrue(self, expr):
+        return self.true
+
+    def _print_BooleanFalse(self, expr):
+        return self.false
+
+    def integer_power(self, base, exponent: int, one: str) -> str:
+        """x**k for 1 < |k| <= 4 multiplied out, in parentheses (sympy's Mul printer takes a
+        Pow for a tight-binding atom, and would print x/(y*y) as x/y*y), the same in both
+        languages so that both round identically."""
+        b = self.parenthesize(base, 100)
+        product = "*".join([b] * abs(exponent))
+        return f"({product})" if exponent > 0 else f"({one}/({product}))"
+
+
+class CPrinter(_Branches, C99CodePrinter):
     FUNCTIONS = {"sin": "SIN", "cos": "COS", "tan": "TAN", "asin": "ASIN", "acos": "ACOS",
                  "atan": "ATAN", "atan2": "ATAN2", "sqrt": "SQRT", "exp": "EXP", "log": "LOG",
                  "tanh": "TANH", "Abs": "FABS"}
@@ -29,6 +71,12 @@ class CPrinter(C99CodePrinter):
         super().__init__({"strict": False})
         self.macro = prefix.upper()
         self.helper = prefix
+        self.fmin, self.fmax = f"{self.macro}_FMIN", f"{self.macro}_FMAX"
+        self.true, self.false = "1", "0"
+
+    @staticmethod
+    def ternary(condition, value, otherwise):
+        return f"(({condition}) ? {value} : {otherwise})"
 
     def _print_Symbol(self, expr):
         return expr.name
@@ -56,44 +104,18 @@ class CPrinter(C99CodePrinter):
     def _print_sign(self, expr):
         return f"{self.helper}_sign({self._print(expr.args[0])})"
 
-    def _print_Min(self, expr):
-        return _nest(f"{self.macro}_FMIN", [self._print(a) for a in expr.args])
-
-    def _print_Max(self, expr):
-        return _nest(f"{self.macro}_FMAX", [self._print(a) for a in expr.args])
-
-    def _print_Piecewise(self, expr):
-        *cases, (last, _) = expr.args
-        text = self._print(last)
-        for value, condition in reversed(cases):
-            text = f"(({self._print(condition)}) ? {self._print(value)} : {text})"
-        return text
-
-    def _print_IsFinite(self, expr):
-        return f"isfinite({self._print(expr.args[0])})"
-
-    def _print_BooleanTrue(self, expr):
-        return "1"
-
-    def _print_BooleanFalse(self, expr):
-        return "0"
-
     def _print_Pow(self, expr):
         base, exponent = expr.args
         if exponent == sp.Rational(1, 2):
             return f"{self.macro}_SQRT({self._print(base)})"
         if exponent.is_Integer and 1 < abs(exponent) <= 4:
-            # Parenthesised: sympy's Mul printer takes a Pow for a tight-binding atom, and
-            # would print x/(y*y) as x/y*y.
-            b = self.parenthesize(base, 100)
-            product = "*".join([b] * abs(int(exponent)))
-            return f"({product})" if exponent > 0 else f"({self.macro}_R(1.0)/({product}))"
+            return self.integer_power(base, int(exponent), f"{self.macro}_R(1.0)")
         if exponent == -1:
             return f"({self.macro}_R(1.0)/{self.parenthesize(base, 100)})"
         return f"{self.macro}_POW({self._print(base)}, {self._print(exponent)})"
 
 
-class PythonPrinter(PythonCodePrinter):
+class PythonPrinter(_Branches, PythonCodePrinter):
     """Scalar maths on plain floats through the math module (several times faster per call
     than numpy ufuncs on scalars); sign, fmin and fmax through helpers of the generated module
     that behave as the C (sign(0) = 0, fmin/fmax ignore a NaN)."""
@@ -105,6 +127,11 @@ class PythonPrinter(PythonCodePrinter):
         (math.sin raises), so that a controller's non-finite fallback is reached as in C."""
         super().__init__({"strict": False})
         self.rename = {**self.RENAME, **(self.SAFE if safe_trig else {})}
+        self.fmin, self.fmax, self.true, self.false = "_fmin", "_fmax", "True", "False"
+
+    @staticmethod
+    def ternary(condition, value, otherwise):
+        return f"({value} if {condition} else {otherwise})"
 
     def _print_Symbol(self, expr):
         return expr.name
@@ -134,10 +161,7 @@ class PythonPrinter(PythonCodePrinter):
         if exponent == -1:
             return f"(1.0/{self.parenthesize(base, 100)})"
         if exponent.is_Integer and 1 < abs(exponent) <= 4:
-            # the same products as the C, so that both round identically
-            b = self.parenthesize(base, 100)
-            product = "*".join([b] * abs(int(exponent)))
-            return f"({product})" if exponent > 0 else f"(1.0/({product}))"
+            return self.integer_power(base, int(exponent), "1.0")
         if exponent.is_Integer:
             power = str(int(exponent))
         else:
@@ -145,31 +169,3 @@ class PythonPrinter(PythonCodePrinter):
             power = power if exponent.is_Atom else f"({power})"
         return f"{self.parenthesize(base, 100)}**{power}"
 
-    def _print_Min(self, expr):
-        return _nest("_fmin", [self._print(a) for a in expr.args])
-
-    def _print_Max(self, expr):
-        return _nest("_fmax", [self._print(a) for a in expr.args])
-
-    def _print_Piecewise(self, expr):
-        *cases, (last, _) = expr.args
-        text = self._print(last)
-        for value, condition in reversed(cases):
-            text = f"({self._print(value)} if {self._print(condition)} else {text})"
-        return text
-
-    def _print_IsFinite(self, expr):
-        return f"isfinite({self._print(expr.args[0])})"
-
-    def _print_BooleanTrue(self, expr):
-        return "True"
-
-    def _print_BooleanFalse(self, expr):
-        return "False"
-
-
-def _nest(function: str, args: list[str]) -> str:
-    text = args[-1]
-    for a in reversed(args[:-1]):
-        text = f"{function}({a}, {text})"
-    return text
