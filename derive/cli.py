@@ -48,10 +48,10 @@ def derive_one(path: Path, robot, out_dir: Path, say) -> None:
     say(f"derive: {robot.name} ({robot.dof} joints, {robot.dh} DH) from {path}")
     result = run(robot, progress=lambda message: say(f"  ... {message}"))
     write_files(result.files, out_dir)
-    for program in result.programs:
+    for program in result.programs + result.control_programs:
         ops = program.ops
-        say(f"  {program.spec.name:<20} {ops['total']:>6} ops  ({ops['mul']} mul, {ops['add']} add, "
-            f"{ops['div']} div, {ops['trig']} trig)")
+        say(f"  {program.spec.name:<24} {ops['total']:>6} ops  ({ops['mul']} mul, {ops['add']} add, "
+            f"{ops['div']} div, {ops['trig']} trig, {ops['sqrt'] + ops['other']} other)")
     say(f"  derived in {result.seconds['total']:.2f} s; wrote {len(result.files)} files to {out_dir}")
 
 
