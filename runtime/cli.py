@@ -206,6 +206,12 @@ def main(argv: list[str] | None = None) -> int:
         _say("simulate: error: no C compiler (gcc or $CC) for --backend c")
         return 2
     settings = Settings(dt=args.dt, substeps=args.substeps, seed=args.seed, backend=backend)
+    missing = [p for p in (embedded(n).model(".py") for n in ("paper_arm", "paper_arm_table1"))
+               if not p.exists()]
+    if missing:
+        _say(f"simulate: error: {missing[0]} does not exist: run `derive` in this folder first "
+             "(or set TALON_GENERATED to a generated/ folder)")
+        return 2
     out = args.out or Path("out") / args.study
     out.mkdir(parents=True, exist_ok=True)
     if args.study == "robustness":

@@ -48,8 +48,12 @@ class RobotFiles:
 
 
 def generated_folder() -> Path:
-    """generated/ of the repository, or $TALON_GENERATED (read at each call)."""
-    return Path(os.environ.get("TALON_GENERATED", ROOT / "generated"))
+    """$TALON_GENERATED if set; else generated/ in the current folder, where `derive` writes
+    by default (an installed Talon); else the source tree's generated/ (read at each call)."""
+    if "TALON_GENERATED" in os.environ:
+        return Path(os.environ["TALON_GENERATED"])
+    here = Path.cwd() / "generated"
+    return here if here.is_dir() else ROOT / "generated"
 
 
 def embedded(name: str) -> RobotFiles:
@@ -98,7 +102,8 @@ def import_by_path(path: Path, module_name: str):
     path = Path(path).resolve()
     if path not in _modules:
         if not path.exists():
-            raise FileNotFoundError(f"{path} does not exist: run `python -m derive` to generate it")
+            raise FileNotFoundError(f"{path} does not exist: run `derive` in this folder (or set "
+                                f"TALON_GENERATED) to generate it")
         unique = f"_talon_{module_name}_{hashlib.sha1(str(path).encode()).hexdigest()[:8]}"
         spec = importlib.util.spec_from_file_location(unique, path)
         module = importlib.util.module_from_spec(spec)
