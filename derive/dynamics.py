@@ -93,10 +93,6 @@ def force_through(X: LinkTransform, n, f):
     return add(matvec(X.R, n), cross(X.p, Rf)), Rf
 
 
-def motion_cross(w, v, w2, v2):
-    return cross(w, w2), add(cross(w, v2), cross(v, w2))
-
-
 def force_cross(w, v, n, f):
     return add(cross(w, n), cross(v, f)), cross(w, f)
 

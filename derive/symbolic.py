@@ -114,10 +114,6 @@ def matadd(a, b):
     return [[a[i][j] + b[i][j] for j in range(3)] for i in range(3)]
 
 
-def matsub(a, b):
-    return [[a[i][j] - b[i][j] for j in range(3)] for i in range(3)]
-
-
 # ---- parameters as sympy values -----------------------------------------------------------
 
 def number(x) -> sp.Expr:

@@ -9,7 +9,6 @@
 """
 from __future__ import annotations
 
-import numpy as np
 from scipy.integrate import solve_ivp
 
 REFERENCE_RTOL = 1e-11
@@ -51,19 +50,3 @@ def adaptive_period(acceleration, q: list, dq: list, u: list, dt: float,
         raise RuntimeError(f"reference integrator failed: {sol.message}")
     x = sol.y[:, -1]
     return x[:n].tolist(), x[n:].tolist()
-
-
-def replay(acceleration, q0, dq0, inputs: np.ndarray, dt: float, substeps: int | None = None,
-           **tolerances) -> tuple[np.ndarray, np.ndarray]:
-    """Open-loop run: the plant under a recorded torque sequence inputs (N, n), by RK4
-    (substeps given) or by the adaptive reference (substeps None).  Returns q, dq (N+1, n)."""
-    q, dq = list(map(float, q0)), list(map(float, dq0))
-    qs, dqs = [q], [dq]
-    for u in inputs.tolist():
-        if substeps is None:
-            q, dq = adaptive_period(acceleration, q, dq, u, dt, **tolerances)
-        else:
-            q, dq = rk4_period(acceleration, q, dq, u, dt, substeps)
-        qs.append(q)
-        dqs.append(dq)
-    return np.array(qs), np.array(dqs)

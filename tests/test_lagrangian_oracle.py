@@ -93,3 +93,23 @@ def test_chain3_oracle_matches_generated_python(path, generated_robots):
         for name, actual, expected in zip("MCG", generated, (M, C, G.ravel())):
             error = relative_error(actual, expected)
             assert error <= 1e-10, f"{name} at q = {x}, dq = {v}: relative error {error:.3g}"
+
+
+def test_numeric_planar_ik_reaches_the_target_and_reports_unreachable_ones():
+    """derive.kinematics.solve_planar_2r: both elbows reach the target; a target out of the
+    annulus [|l1 - l2|, l1 + l2] raises UnreachableTarget with the reach in the message."""
+    import math
+
+    from derive.kinematics import UnreachableTarget, solve_planar_2r
+    from derive.robot import EMBEDDED_ROBOTS, load_robot
+    from derive.symbolic import chain_from_robot
+    chain = chain_from_robot(load_robot(EMBEDDED_ROBOTS[1]))        # Table 1 geometry
+    l1, l2 = float(chain.links[0].a), float(chain.links[1].a)
+    for elbow in ("up", "down"):
+        q1, q2 = solve_planar_2r(chain, 0.045, 0.35, elbow)
+        tip = (l1 * math.cos(q1) + l2 * math.cos(q1 + q2), l1 * math.sin(q1) + l2 * math.sin(q1 + q2))
+        assert tip == pytest.approx((0.045, 0.35), abs=1e-12)
+        assert (q2 > 0) == (elbow == "up")
+    assert math.degrees(solve_planar_2r(chain, 0.045, 0.35)[1]) == pytest.approx(96.2, abs=0.05)
+    with pytest.raises(UnreachableTarget, match="outside the annulus"):
+        solve_planar_2r(chain, 0.6, 0.0)
