@@ -383,3 +383,30 @@ def test_unreachable_target_gives_negative_reach(paper_arm):
         for q in (out[:, 0:2], out[:, 2:4]):
             tip = python.end_effector_pose(q)[:, :2, 3]
             assert np.max(np.abs(tip - nearest)) <= TOLERANCE * (l1 + l2), backend
+
+
+def test_linearisation_about_the_hanging_rest_pose_has_the_expected_eigenvalues(generated_robots):
+    """The paper arm hangs at q = (-pi/2, 0) (gravity along -y) with tau = 0.  Linearised,
+    M ddx + D dx + K x = 0 with M from eq. (10) at q2 = 0, D = diag(Fv) (the Coulomb term's
+    derivative is 0, as CasADi's sign' = 0), and
+    K = dG/dq = g [[a + b, b], [b, b]], a = m1 c1 + (m2 + me) l1, b = m2 c2 + me l2, written
+    here from the paper's parameters.  The eigenvalues of CasADi's A must be the roots of
+    det(lambda^2 M + lambda D + K) = 0: two lightly damped pendulum modes."""
+    generated = generated_robots(DEFAULT_ROBOT)
+    functions = casadi_model.load(generated.path(".casadi"))
+    m1, m2, me, l1, l2, c1, c2, I1, I2, g, fv = 0.089, 0.227, 0.03, 0.113, 0.4, 0.05, 0.2, 9.5e-5, 3.0e-3, 9.8, 0.002
+    M = np.array([[I1 + m1 * c1**2 + I2 + m2 * (l1**2 + c2**2 + 2 * l1 * c2) + me * (l1 + l2)**2,
+                   I2 + m2 * (c2**2 + l1 * c2) + me * (l2**2 + l1 * l2)],
+                  [0.0, I2 + m2 * c2**2 + me * l2**2]])
+    M[1, 0] = M[0, 1]
+    a, b = m1 * c1 + (m2 + me) * l1, m2 * c2 + me * l2
+    K = g * np.array([[a + b, b], [b, b]])
+    D = fv * np.eye(2)
+    # companion form of the quadratic eigenproblem
+    expected = np.linalg.eigvals(np.block([[np.zeros((2, 2)), np.eye(2)],
+                                           [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]]))
+    A, _ = functions["linearization"]([-np.pi / 2, 0.0], [0.0, 0.0], [0.0, 0.0])
+    actual = np.linalg.eigvals(np.array(A))
+    key = lambda z: (round(z.imag, 6), round(z.real, 6))  # noqa: E731
+    np.testing.assert_allclose(sorted(actual, key=key), sorted(expected, key=key), rtol=1e-9)
+    assert np.all(actual.real < 0) and np.all(np.abs(actual.imag) > 1.0)    # damped oscillations
