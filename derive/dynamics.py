@@ -13,7 +13,9 @@ The Lagrangian is the spine, made compact (Featherstone, *Rigid Body Dynamics Al
 * G(q) is the gradient of the potential V = -sum_i m_i g . p_ci, from each subtree's mass and
   first moment of mass.
 * Inverse dynamics is the recursive Newton-Euler algorithm (the fast route, and an
-  independent cross-check of M, C and G in the tests).
+  independent cross-check of M, C and G in the tests), in the classical form with origin
+  accelerations and on grouped inertial parameters (Khalil & Dombre, *Modeling,
+  Identification and Control of Robots*, 2002, ch. 9 and 12).
 
 Spatial vectors are pairs of 3-vectors: motion (omega, v) and force (n, f), in the
 coordinates of the link frame they belong to.  Every entry is bound in the Graph.
@@ -93,10 +95,6 @@ def force_through(X: LinkTransform, n, f):
     return add(matvec(X.R, n), cross(X.p, Rf)), Rf
 
 
-def force_cross(w, v, n, f):
-    return add(cross(w, n), cross(v, f)), cross(w, f)
-
-
 def apply_inertia(I: Inertia, w, v):
     return add(matvec(I.rot, w), cross(I.h, v)), sub(scale(I.mass, v), cross(I.h, w))
 
@@ -143,6 +141,21 @@ def inertia_sum(g: Graph, a: Inertia, b: Inertia) -> Inertia:
                    g.mat([[a.rot[i][j] + b.rot[i][j] for j in range(3)] for i in range(3)]))
 
 
+def split_axisymmetric(I: Inertia) -> tuple[Inertia, Inertia]:
+    """I = kept + moved with moved = (m, (0, 0, h_z), I_yy (1 - z z^T)): moved is unchanged
+    by Rz and moved S = 0 for S = (z, 0), so neither its kinetic nor its potential energy
+    depends on the joint angle or rate, and it may ride on the parent link instead, with the
+    same torques (Khalil's grouping of YY, MZ and M; Gautier & Khalil, 1990)."""
+    (xx, xy, xz), (_, yy, yz), (_, _, zz) = I.rot
+    kept = Inertia(0, [I.h[0], I.h[1], 0], [[xx - yy, xy, xz], [xy, 0, yz], [xz, yz, zz]])
+    moved = Inertia(I.mass, [0, 0, I.h[2]], [[yy, 0, 0], [0, yy, 0], [0, 0, 0]])
+    return kept, moved
+
+
+def plain_sum(a: Inertia, b: Inertia) -> Inertia:
+    return Inertia(a.mass + b.mass, add(a.h, b.h), [add(ra, rb) for ra, rb in zip(a.rot, b.rot)])
+
+
 Z_AXIS = ([0, 0, 1], [0, 0, 0])
 
 
@@ -165,6 +178,18 @@ class Dynamics:
         self.double_angle = [(graph.let(1 - 2 * s * s), graph.let(2 * s * c)) for s, c in trig]
         self.bodies = [body_inertia(chain, i) for i in range(self.n)]
         self._composites = None
+        self.grouped = self._grouped_bodies()
+
+    def _grouped_bodies(self) -> list[Inertia]:
+        """Each body with its joint-invariant part moved to the parent, tip to base (the fixed
+        base drops it): zero mass, h_z and I_yy per link make the Newton-Euler recursion
+        cheaper (parents are dense anyway).  Only rnea uses them; M, C, G keep the bodies."""
+        grouped, carried = [None] * self.n, None
+        for i in reversed(range(self.n)):
+            body = self.bodies[i] if carried is None else plain_sum(self.bodies[i], carried)
+            grouped[i], moved = split_axisymmetric(body)
+            carried = inertia_through(self.links[i].P, moved)
+        return grouped
 
     # elementary moves between joint frames, each result bound in the graph
     def to_child(self, i, w, v):
@@ -237,23 +262,15 @@ class Dynamics:
         return vel, dS
 
     def rnea(self, dq, ddq, gravity=True):
-        """tau = M ddq + C dq (+ G): recursive Newton-Euler, gravity as a base acceleration."""
+        """tau = M ddq + C dq (+ G): recursive Newton-Euler in the classical form (Luh, Walker
+        & Paul 1980), gravity as a base acceleration.  It carries w, dw and the acceleration a
+        of each frame origin, not the linear velocity, which the torques never need."""
         g = self.g
-        w, v = [0, 0, 0], [0, 0, 0]
-        dw, dv = [0, 0, 0], ([-x for x in self.chain.gravity] if gravity else [0, 0, 0])
+        w, dw, a = [0, 0, 0], [0, 0, 0], ([-x for x in self.chain.gravity] if gravity else [0, 0, 0])
         forces = []
         for i in range(self.n):
-            w, v = self.to_child(i, w, v)
-            dw, dv = self.to_child(i, dw, dv)
-            w = g.vec(add(w, [0, 0, dq[i]]))
-            # a_i = X a_p + S ddq_i + v_i x S dq_i, with v_i x S = (w x z, v x z)
-            dw = g.vec(add(dw, [w[1] * dq[i], -w[0] * dq[i], ddq[i]]))
-            dv = g.vec(add(dv, [v[1] * dq[i], -v[0] * dq[i], 0]))
-            I = self.bodies[i]
-            hn, hf = (g.vec(x) for x in apply_inertia(I, w, v))
-            an, af = apply_inertia(I, dw, dv)
-            bn, bf = force_cross(w, v, hn, hf)
-            forces.append((g.vec(add(an, bn)), g.vec(add(af, bf))))
+            w, dw, a = self._accelerate(i, w, dw, a, dq[i], ddq[i])
+            forces.append(self._body_force(self.grouped[i], w, dw, a))
         tau = [0] * self.n
         for i in reversed(range(self.n)):
             n, f = forces[i]
@@ -262,6 +279,36 @@ class Dynamics:
                 pn, pf = self.to_parent(i, n, f)
                 forces[i - 1] = (g.vec(add(forces[i - 1][0], pn)), g.vec(add(forces[i - 1][1], pf)))
         return tau
+
+    def _accelerate(self, i, w, dw, a, dqi, ddqi):
+        """w, dw and origin acceleration a of J_i from those of J_{i-1}:
+        a_i = R^T (a + W p), dw_i = R^T dw + z ddq_i + w_i x z dq_i (R = P.R Rz)."""
+        g, L = self.g, self.links[i]
+        a = matTvec(L.P.R, add(a, matvec(self._tangential(w, dw), L.P.p)))
+        w, dw = matTvec(L.P.R, w), matTvec(L.P.R, dw)
+        a = g.vec(rotz_T(L.c, L.s, a))
+        w = g.vec(add(rotz_T(L.c, L.s, w), [0, 0, dqi]))
+        dw = g.vec(add(rotz_T(L.c, L.s, dw), [w[1] * dqi, -w[0] * dqi, ddqi]))
+        return w, dw, a
+
+    def _tangential(self, w, dw):
+        """W = [dw x] + [w x]^2, so that dw x r + w x (w x r) = W r: built once per link and
+        applied to both the next origin p and the first moment h (fewer products than two
+        double cross products)."""
+        g = self.g
+        sq = [g.let(x * x) for x in w]
+        xy, xz, yz = g.let(w[0] * w[1]), g.let(w[0] * w[2]), g.let(w[1] * w[2])
+        return g.mat([[-(sq[1] + sq[2]), xy - dw[2], xz + dw[1]],
+                      [xy + dw[2], -(sq[0] + sq[2]), yz - dw[0]],
+                      [xz - dw[1], yz + dw[0], -(sq[0] + sq[1])]])
+
+    def _body_force(self, I: Inertia, w, dw, a):
+        """Force and moment about the frame origin: f = m a + W h, n = I dw + w x I w + h x a."""
+        g = self.g
+        Iw = g.vec(matvec(I.rot, w))
+        f = add(scale(I.mass, a), matvec(self._tangential(w, dw), I.h))
+        n = add(matvec(I.rot, dw), add(cross(w, Iw), cross(I.h, a)))
+        return g.vec(n), g.vec(f)
 
     def inverse_dynamics(self, dq, ddq):
         return [self.g.let(t + f) for t, f in zip(self.rnea(dq, ddq), self.friction_torque(dq))]
