@@ -40,7 +40,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"derive: error: {error}", file=sys.stderr)
         return 2
     for path, robot in zip(paths, robots):
-        derive_one(path, robot, args.out or Path("generated") / robot.name, say)
+        out_dir = args.out or Path("generated") / robot.name
+        try:
+            derive_one(path, robot, out_dir, say)
+        except OSError as error:
+            print(f"derive: error: cannot write {out_dir}: {error.strerror or error}", file=sys.stderr)
+            return 1
     return 0
 
 

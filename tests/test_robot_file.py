@@ -234,3 +234,14 @@ def test_cli_subprocess_exit_status(tmp_path):
     assert "Traceback" not in proc.stderr
     assert proc.stderr.startswith("derive: error:") and "joints[1].inertia" in proc.stderr
     assert not out.exists()
+
+
+def test_unwritable_output_folder_is_one_clear_error(tmp_path, capsys):
+    """An output path that cannot be a folder: one `derive: error:` line, exit 1."""
+    from derive.cli import main
+    from derive.robot import DEFAULT_ROBOT
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    assert main([str(DEFAULT_ROBOT), "--out", str(blocker / "out"), "-q"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("derive: error: cannot write") and "Traceback" not in err[0]
