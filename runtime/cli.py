@@ -9,6 +9,7 @@ writes DIR/metrics.json, DIR/timeseries_<controller>.csv, PNG figures and DIR/re
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from dataclasses import replace
@@ -31,6 +32,19 @@ def gain_sets(choice: str | None, study: str) -> list[str]:
     return list(gains.GAIN_SETS) if choice == "both" else [choice]
 
 
+def positive(kind):
+    """An argparse type: a finite number > 0 (NaN, inf, 0 and negatives are refused)."""
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a {kind.__name__}, got {text!r}") from None
+        if not (math.isfinite(value) and value > 0):
+            raise argparse.ArgumentTypeError(f"expected a finite value > 0, got {text!r}")
+        return value
+    return parse
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="simulate", description="Closed-loop simulation of the paper's "
                                 "Case A and Case B (and a robustness study) with metrics, figures and a report.")
@@ -40,14 +54,14 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--backend", choices=["c", "python"], default=None,
                    help="c: the whole loop in generated C (default when a C compiler is found); "
                         "python: the generated Python")
-    p.add_argument("--dt", type=float, default=1e-4, help="control period [s] (default 1e-4)")
-    p.add_argument("--substeps", type=int, default=None,
+    p.add_argument("--dt", type=positive(float), default=1e-4, help="control period [s] (default 1e-4)")
+    p.add_argument("--substeps", type=positive(int), default=None,
                    help="RK4 steps per control period (default: steps of at most 1e-4 s)")
     p.add_argument("--seed", type=int, default=0, help="seed of the noise sequences (default 0)")
-    p.add_argument("--duration", type=float, default=None,
+    p.add_argument("--duration", type=positive(float), default=None,
                    help="simulated time [s] (default: 15 for case-a and robustness, 5 for case-b)")
-    p.add_argument("--csv-every", type=float, default=1e-3, help="time between CSV rows [s] (default 1e-3)")
-    p.add_argument("--samples", type=int, default=10_000, help="Monte Carlo workspace samples (case-b)")
+    p.add_argument("--csv-every", type=positive(float), default=1e-3, help="time between CSV rows [s] (default 1e-3)")
+    p.add_argument("--samples", type=positive(int), default=10_000, help="Monte Carlo workspace samples (case-b)")
     p.add_argument("--gains", choices=[*gains.GAIN_SETS, "both"], default=None,
                    help="nominal input gains: paper (b0 = 60, DeltaM = 1/60), matched (b0_i = "
                         "sqrt(g_min g_max) of diag(M^-1) over the joint limits), or both, paper first "

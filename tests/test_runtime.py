@@ -419,3 +419,14 @@ def test_cli_writes_the_files(standin, tmp_path, monkeypatch):
         assert data["settings"]["input_gains"]["set"] == "paper"
         assert data["other_gain_sets"]["matched"]["settings"]["input_gains"]["set"] == "matched"
         assert (out / "matched" / "metrics.json").exists() and (out / "matched" / "q1.png").exists()
+
+
+@pytest.mark.parametrize("option, value", [("--dt", "nan"), ("--dt", "-1e-4"), ("--dt", "inf"),
+                                           ("--duration", "0"), ("--samples", "-5")])
+def test_cli_refuses_non_physical_settings(option, value, capsys):
+    """A NaN, infinite, zero or negative setting: argparse's one-line error, exit 2."""
+    from runtime.cli import main
+    with pytest.raises(SystemExit) as stop:
+        main(["case-a", option, value])
+    assert stop.value.code == 2
+    assert "expected a finite value > 0" in capsys.readouterr().err
