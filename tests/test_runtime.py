@@ -421,7 +421,7 @@ def test_cli_writes_the_files(standin, tmp_path, monkeypatch):
         assert (out / "matched" / "metrics.json").exists() and (out / "matched" / "q1.png").exists()
 
 
-@pytest.mark.parametrize("option, value", [("--dt", "nan"), ("--dt", "-1e-4"), ("--dt", "inf"),
+@pytest.mark.parametrize("option, value", [("--dt", "nan"), ("--dt", "-0.0001"), ("--dt", "inf"),
                                            ("--duration", "0"), ("--samples", "-5")])
 def test_cli_refuses_non_physical_settings(option, value, capsys):
     """A NaN, infinite, zero or negative setting: argparse's one-line error, exit 2."""
