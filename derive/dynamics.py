@@ -182,8 +182,9 @@ class Dynamics:
 
     def _grouped_bodies(self) -> list[Inertia]:
         """Each body with its joint-invariant part moved to the parent, tip to base (the fixed
-        base drops it): zero mass, h_z and I_yy per link make the Newton-Euler recursion
-        cheaper (parents are dense anyway).  Only rnea uses them; M, C, G keep the bodies."""
+        base drops it): zero mass, h_z and I_yy per link make every recursion cheaper (parents
+        are dense anyway).  M(q) and the potential are unchanged, hence so are C (its
+        Christoffel symbols come from M alone) and G; the Pinocchio tests check all four."""
         grouped, carried = [None] * self.n, None
         for i in reversed(range(self.n)):
             body = self.bodies[i] if carried is None else plain_sum(self.bodies[i], carried)
@@ -214,7 +215,7 @@ class Dynamics:
         if self._composites is None:
             comp = [None] * self.n
             for i in reversed(range(self.n)):
-                own = self.bodies[i]
+                own = self.grouped[i]
                 comp[i] = own if i == self.n - 1 else inertia_sum(
                     self.g, own, self.inertia_to_parent(i + 1, comp[i + 1]))
             self._composites = comp
@@ -340,7 +341,7 @@ class Dynamics:
 
     def _body_b(self, i, w, v):
         """B11 = 1/2 (w x I - I w x - (I w + h x v) x - (v h^T + h v^T - 2 v.h 1)) and f."""
-        I = self.bodies[i]
+        I = self.grouped[i]
         g = self.g
         nvec = g.vec(add(matvec(I.rot, w), cross(I.h, v)))
         mom = g.vec(sub(scale(I.mass, v), cross(I.h, w)))

@@ -40,8 +40,8 @@ void paper_arm_table1_mass_matrix(const paper_arm_table1_real *q, paper_arm_tabl
     const paper_arm_table1_real q1 = q[1];
     const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_COS(q1);
     const paper_arm_table1_real t1 = PAPER_ARM_TABLE1_R(0.05494)*t0;
-    const paper_arm_table1_real t2 = PAPER_ARM_TABLE1_R(0.382)*t1 + PAPER_ARM_TABLE1_R(0.024489337000000003);
-    const paper_arm_table1_real t3 = t2 + PAPER_ARM_TABLE1_R(0.00031750000000000013);
+    const paper_arm_table1_real t2 = PAPER_ARM_TABLE1_R(0.382)*t1 + PAPER_ARM_TABLE1_R(0.01511372);
+    const paper_arm_table1_real t3 = t2 + PAPER_ARM_TABLE1_R(0.009693117000000001);
     const paper_arm_table1_real t4 = PAPER_ARM_TABLE1_R(0.191)*t1 + PAPER_ARM_TABLE1_R(0.01511372);
     out[0] = t3;
     out[1] = t4;
@@ -54,24 +54,17 @@ void paper_arm_table1_coriolis_matrix(const paper_arm_table1_real *q, const pape
     const paper_arm_table1_real q1 = q[1];
     const paper_arm_table1_real dq0 = dq[0];
     const paper_arm_table1_real dq1 = dq[1];
-    const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_R(0.191)*dq0;
-    const paper_arm_table1_real t1 = PAPER_ARM_TABLE1_SIN(q1);
-    const paper_arm_table1_real t2 = t0*t1;
-    const paper_arm_table1_real t3 = PAPER_ARM_TABLE1_R(0.05494)*t2;
-    const paper_arm_table1_real t4 = PAPER_ARM_TABLE1_COS(q1);
+    const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_SIN(q1);
+    const paper_arm_table1_real t1 = PAPER_ARM_TABLE1_R(0.191)*dq0*t0;
+    const paper_arm_table1_real t2 = PAPER_ARM_TABLE1_R(0.05494)*t1;
+    const paper_arm_table1_real t3 = dq0 + dq1;
+    const paper_arm_table1_real t4 = PAPER_ARM_TABLE1_R(0.05494)*t3;
     const paper_arm_table1_real t5 = t0*t4;
-    const paper_arm_table1_real t6 = PAPER_ARM_TABLE1_R(0.257)*t5;
-    const paper_arm_table1_real t7 = dq0 + dq1;
-    const paper_arm_table1_real t8 = t6 + PAPER_ARM_TABLE1_R(0.05494)*t7;
-    const paper_arm_table1_real t9 = PAPER_ARM_TABLE1_R(0.257)*t2;
-    const paper_arm_table1_real t10 = t1*t8 - t4*t9;
-    const paper_arm_table1_real t11 = -PAPER_ARM_TABLE1_R(0.191)*t10 + t3;
-    const paper_arm_table1_real t12 = t6 - t8;
-    const paper_arm_table1_real t13 = t1*t12;
-    const paper_arm_table1_real t14 = -PAPER_ARM_TABLE1_R(0.191)*t13;
-    out[0] = t11;
-    out[1] = -t14;
-    out[2] = t3;
+    const paper_arm_table1_real t6 = PAPER_ARM_TABLE1_R(0.191)*t5;
+    const paper_arm_table1_real t7 = t2 - t6;
+    out[0] = t7;
+    out[1] = -t6;
+    out[2] = t2;
     out[3] = PAPER_ARM_TABLE1_R(0.0);
 }
 
@@ -85,15 +78,14 @@ void paper_arm_table1_gravity_torque(const paper_arm_table1_real *q, paper_arm_t
     const paper_arm_table1_real t3 = PAPER_ARM_TABLE1_R(9.8)*t2;
     const paper_arm_table1_real t4 = PAPER_ARM_TABLE1_COS(q1);
     const paper_arm_table1_real t5 = PAPER_ARM_TABLE1_R(0.05494)*t4;
-    const paper_arm_table1_real t6 = t5 + PAPER_ARM_TABLE1_R(0.049087);
-    const paper_arm_table1_real t7 = t6 + PAPER_ARM_TABLE1_R(0.004450000000000001);
-    const paper_arm_table1_real t8 = PAPER_ARM_TABLE1_COS(q0);
-    const paper_arm_table1_real t9 = PAPER_ARM_TABLE1_R(9.8)*t8;
-    const paper_arm_table1_real t10 = t1*t3 - t7*t9;
-    const paper_arm_table1_real t11 = t0*t3 - t4*t9;
-    const paper_arm_table1_real t12 = PAPER_ARM_TABLE1_R(0.05494)*t11;
-    out[0] = -t10;
-    out[1] = -t12;
+    const paper_arm_table1_real t6 = t5 + PAPER_ARM_TABLE1_R(0.053537);
+    const paper_arm_table1_real t7 = PAPER_ARM_TABLE1_COS(q0);
+    const paper_arm_table1_real t8 = PAPER_ARM_TABLE1_R(9.8)*t7;
+    const paper_arm_table1_real t9 = t1*t3 - t6*t8;
+    const paper_arm_table1_real t10 = t0*t3 - t4*t8;
+    const paper_arm_table1_real t11 = PAPER_ARM_TABLE1_R(0.05494)*t10;
+    out[0] = -t9;
+    out[1] = -t11;
 }
 
 void paper_arm_table1_friction_torque(const paper_arm_table1_real *dq, paper_arm_table1_real *out)
@@ -167,8 +159,8 @@ void paper_arm_table1_forward_dynamics(const paper_arm_table1_real *q, const pap
     const paper_arm_table1_real t16 = PAPER_ARM_TABLE1_R(0.002)*dq0 + PAPER_ARM_TABLE1_R(0.01)*paper_arm_table1_sign(dq0);
     const paper_arm_table1_real t17 = t15 + t16 - tau0;
     const paper_arm_table1_real t18 = PAPER_ARM_TABLE1_R(0.05494)*t3;
-    const paper_arm_table1_real t19 = PAPER_ARM_TABLE1_R(0.382)*t18 + PAPER_ARM_TABLE1_R(0.024489337000000003);
-    const paper_arm_table1_real t20 = t19 + PAPER_ARM_TABLE1_R(0.00031750000000000013);
+    const paper_arm_table1_real t19 = PAPER_ARM_TABLE1_R(0.382)*t18 + PAPER_ARM_TABLE1_R(0.01511372);
+    const paper_arm_table1_real t20 = t19 + PAPER_ARM_TABLE1_R(0.009693117000000001);
     const paper_arm_table1_real t21 = (PAPER_ARM_TABLE1_R(1.0)/t20);
     const paper_arm_table1_real t22 = PAPER_ARM_TABLE1_R(0.191)*t18 + PAPER_ARM_TABLE1_R(0.01511372);
     const paper_arm_table1_real t23 = t21*t22;

@@ -56,8 +56,8 @@ def mass_matrix(q):
     _, q1 = _floats('q', q, 2)
     t0 = cos(q1)
     t1 = 0.05494*t0
-    t2 = 0.382*t1 + 0.024489337000000003
-    t3 = t2 + 0.00031750000000000013
+    t2 = 0.382*t1 + 0.01511372
+    t3 = t2 + 0.009693117000000001
     t4 = 0.191*t1 + 0.01511372
     return np.array([[t3, t4], [t4, 0.01511372]])
 
@@ -74,22 +74,15 @@ def coriolis_matrix(q, dq):
         return _batched(coriolis_matrix, q, dq)
     _, q1 = _floats('q', q, 2)
     dq0, dq1 = _floats('dq', dq, 2)
-    t0 = 0.191*dq0
-    t1 = sin(q1)
-    t2 = t0*t1
-    t3 = 0.05494*t2
-    t4 = cos(q1)
+    t0 = sin(q1)
+    t1 = 0.191*dq0*t0
+    t2 = 0.05494*t1
+    t3 = dq0 + dq1
+    t4 = 0.05494*t3
     t5 = t0*t4
-    t6 = 0.257*t5
-    t7 = dq0 + dq1
-    t8 = t6 + 0.05494*t7
-    t9 = 0.257*t2
-    t10 = t1*t8 - t4*t9
-    t11 = -0.191*t10 + t3
-    t12 = t6 - t8
-    t13 = t1*t12
-    t14 = -0.191*t13
-    return np.array([[t11, -t14], [t3, 0.0]])
+    t6 = 0.191*t5
+    t7 = t2 - t6
+    return np.array([[t7, -t6], [t2, 0.0]])
 
 
 def gravity_torque(q):
@@ -108,14 +101,13 @@ def gravity_torque(q):
     t3 = 9.8*t2
     t4 = cos(q1)
     t5 = 0.05494*t4
-    t6 = t5 + 0.049087
-    t7 = t6 + 0.004450000000000001
-    t8 = cos(q0)
-    t9 = 9.8*t8
-    t10 = t1*t3 - t7*t9
-    t11 = t0*t3 - t4*t9
-    t12 = 0.05494*t11
-    return np.array([-t10, -t12])
+    t6 = t5 + 0.053537
+    t7 = cos(q0)
+    t8 = 9.8*t7
+    t9 = t1*t3 - t6*t8
+    t10 = t0*t3 - t4*t8
+    t11 = 0.05494*t10
+    return np.array([-t9, -t11])
 
 
 def friction_torque(dq):
@@ -205,8 +197,8 @@ def forward_dynamics(q, dq, tau):
     t16 = 0.002*dq0 + 0.01*_sign(dq0)
     t17 = t15 + t16 - tau0
     t18 = 0.05494*t3
-    t19 = 0.382*t18 + 0.024489337000000003
-    t20 = t19 + 0.00031750000000000013
+    t19 = 0.382*t18 + 0.01511372
+    t20 = t19 + 0.009693117000000001
     t21 = (1.0/t20)
     t22 = 0.191*t18 + 0.01511372
     t23 = t21*t22
