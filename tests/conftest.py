@@ -1,7 +1,7 @@
 """Shared fixtures: each robot is derived once per test session into a temporary folder."""
 import pytest
 
-from harness import ALL_ROBOT_FILES, CModel, generate_file
+from harness import ALL_ROBOT_FILES, CModule, generate_file
 
 
 @pytest.fixture(scope="session")
@@ -18,13 +18,13 @@ def generated_robots(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def c_models(generated_robots):
-    """(robot file, single precision?) -> CModel, compiled once per session."""
+    """(robot file, single precision?) -> CModule, compiled once per session."""
     cache = {}
 
     def get(path, single=False):
         key = (path, single)
         if key not in cache:
-            cache[key] = CModel(generated_robots(path), single=single)
+            cache[key] = CModule(generated_robots(path), single=single)
         return cache[key]
     return get
 

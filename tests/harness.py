@@ -68,40 +68,6 @@ def compile_shared(sources: list[Path], output: Path, flags=(), cc: str = "gcc")
     return output
 
 
-class CModel:
-    """The generated C of one robot loaded through ctypes; functions return numpy arrays
-    shaped like the generated Python's."""
-
-    def __init__(self, generated: Generated, single: bool = False, flags=()):
-        self.generated, self.single = generated, single
-        self.real = ctypes.c_float if single else ctypes.c_double
-        self.dtype = np.float32 if single else np.float64
-        define = [f"-D{generated.name.upper()}_USE_FLOAT"] if single else []
-        suffix = "float" if single else "double"
-        library = generated.folder / f"lib{generated.name}_model_{suffix}.so"
-        compile_shared([generated.path(".c")], library, [*define, *flags])
-        self.library = ctypes.CDLL(str(library))
-        self.specs = generated.specs()
-
-    def __getattr__(self, function_name):
-        spec = self.specs.get(function_name)
-        if spec is None:
-            raise AttributeError(function_name)
-        c_function = getattr(self.library, f"{self.generated.name}_{function_name}")
-        c_function.restype = None
-
-        def call(*args):
-            buffers = [np.ascontiguousarray(a, dtype=self.dtype).reshape(-1) for a in args]
-            for arg, buffer in zip(spec.inputs, buffers):
-                assert buffer.size == arg.size, f"{arg.name}: expected {arg.size} values"
-            outputs = [np.full(o.size, np.nan, dtype=self.dtype) for o in spec.outputs]
-            pointer = ctypes.POINTER(self.real)
-            c_function(*[b.ctypes.data_as(pointer) for b in buffers + outputs])
-            result = [o.reshape(s.shape).astype(np.float64) for o, s in zip(outputs, spec.outputs)]
-            return result[0] if len(result) == 1 else result
-        return call
-
-
 def relative_error(actual, expected) -> float:
     """Norm-wise relative error max|a - e| / max|e| (absolute where e is all zero)."""
     actual, expected = np.asarray(actual, float), np.asarray(expected, float)
@@ -109,39 +75,47 @@ def relative_error(actual, expected) -> float:
     return float(np.max(np.abs(actual - expected)) / scale)
 
 
-class CControl:
-    """The generated controllers of one robot (C, double) through ctypes.  Structs hold
-    only <name>_real members, so each is passed as a flat buffer in field order."""
+class CModule:
+    """One generated C module ("model" or "control") of a robot through ctypes, in double or
+    float.  Calls follow the generated Python: arrays (and dicts for structs) in and out.
+    Structs hold only <name>_real members, so each is passed as a flat buffer in field order."""
 
-    def __init__(self, generated: Generated, flags=()):
-        self.generated = generated
-        source = generated.folder / f"{generated.name}_control.c"
-        library = generated.folder / f"lib{generated.name}_control.so"
-        compile_shared([source], library, flags)
+    def __init__(self, generated: Generated, module: str = "model", single: bool = False, flags=()):
+        self.name = generated.name
+        self.real = ctypes.c_float if single else ctypes.c_double
+        self.dtype = np.float32 if single else np.float64
+        define = [f"-D{generated.name.upper()}_USE_FLOAT"] if single else []
+        library = generated.folder / f"lib{generated.name}_{module}_{'float' if single else 'double'}.so"
+        compile_shared([generated.folder / f"{generated.name}_{module}.c"], library, [*define, *flags])
         self.library = ctypes.CDLL(str(library))
-        self.specs = {p.spec.name: p.spec for p in generated.result.control_programs}
+        programs = generated.result.programs if module == "model" else generated.result.control_programs
+        self.specs = {p.spec.name: p.spec for p in programs}
+
+    def __getattr__(self, function_name):
+        if function_name not in self.__dict__.get("specs", {}):
+            raise AttributeError(function_name)
+        return lambda *args: self.call(function_name, *args)
 
     def call(self, function_name, *args):
-        """Python-API semantics: returns the outputs (dicts for structs, arrays otherwise)."""
         spec = self.specs[function_name]
-        c_function = getattr(self.library, f"{self.generated.name}_{function_name}")
+        c_function = getattr(self.library, f"{self.name}_{function_name}")
         c_function.restype = None
-        pointer = ctypes.POINTER(ctypes.c_double)
+        pointer = ctypes.POINTER(self.real)
         buffers, c_args = {}, []
         for arg, value in zip(spec.inputs, args):
             if arg.shape == () and not arg.fields:
-                c_args.append(ctypes.c_double(float(value)))
+                c_args.append(self.real(float(value)))
                 continue
-            flat = (np.concatenate([np.ravel(value[f.name]) for f in arg.fields]) if arg.fields
-                    else np.ravel(value)).astype(np.float64)
-            buffers[arg.name] = np.ascontiguousarray(flat)
+            flat = np.concatenate([np.ravel(value[f.name]) for f in arg.fields]) if arg.fields else np.ravel(value)
+            assert flat.size == arg.size, f"{arg.name}: expected {arg.size} values"
+            buffers[arg.name] = np.ascontiguousarray(flat, dtype=self.dtype)
             c_args.append(buffers[arg.name].ctypes.data_as(pointer))
         for arg in spec.outputs:
             if arg.name not in buffers:
-                buffers[arg.name] = np.full(arg.size, np.nan)
+                buffers[arg.name] = np.full(arg.size, np.nan, dtype=self.dtype)
                 c_args.append(buffers[arg.name].ctypes.data_as(pointer))
         c_function(*c_args)
-        results = [_unflatten(arg, buffers[arg.name]) for arg in spec.outputs]
+        results = [_unflatten(arg, buffers[arg.name].astype(np.float64)) for arg in spec.outputs]
         return results[0] if len(results) == 1 else tuple(results)
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from derive.robot import DEFAULT_ROBOT
-from harness import CControl, STRICT_FLAGS, import_by_path
+from harness import CModule, STRICT_FLAGS, import_by_path
 
 LAWS = ("bfasmc_nn", "fntsmc_leso", "ladrc", "computed_torque")
 
@@ -13,7 +13,7 @@ LAWS = ("bfasmc_nn", "fntsmc_leso", "ladrc", "computed_torque")
 def paper(generated_robots):
     generated = generated_robots(DEFAULT_ROBOT)
     control = import_by_path(generated.folder / "paper_arm_control.py", "paper_arm_control")
-    return generated, generated.python(), control, CControl(generated)
+    return generated, generated.python(), control, CModule(generated, "control")
 
 
 def reference(t):
