@@ -65,10 +65,7 @@ def c_declaration(real: str, arg, in_place: bool, is_input: bool) -> str:
 
 
 def _free_names(program: Program) -> set[str]:
-    names = set()
-    for expr in [e for _, e in program.temporaries] + [e for out in program.outputs for e in out]:
-        names |= {s.name for s in sp.sympify(expr).free_symbols}
-    return names
+    return {s.name for expr in program.expressions() for s in expr.free_symbols}
 
 
 def _py_unpack(arg, used: set[str]) -> list[str]:
@@ -187,8 +184,7 @@ def _wrap(text: str, width: int = 88) -> list[str]:
 
 
 def _uses(programs: list[Program], kind) -> bool:
-    return any(sp.sympify(e).has(kind) for p in programs
-               for e in [x for _, x in p.temporaries] + [x for out in p.outputs for x in out])
+    return any(e.has(kind) for p in programs for e in p.expressions())
 
 
 def render_module(name: str, module: str, module_doc: str, programs: list[Program],

@@ -61,6 +61,10 @@ class Program:
     outputs: list[list[sp.Expr]]                 # one flat list per output argument
     ops: Counter = field(default_factory=Counter)
 
+    def expressions(self) -> list[sp.Expr]:
+        """Every expression the program evaluates: temporaries, then outputs."""
+        return [e for _, e in self.temporaries] + [sp.sympify(e) for out in self.outputs for e in out]
+
 
 def lower(spec: FunctionSpec, graph: Graph) -> Program:
     """Dead-code elimination, one CSE, topological order, renaming."""
@@ -87,7 +91,7 @@ def lower(spec: FunctionSpec, graph: Graph) -> Program:
         outputs.append(flat_outputs[start:start + out.size])
         start += out.size
     program = Program(spec, temporaries, outputs)
-    program.ops = count_ops([e for _, e in temporaries] + flat_outputs)
+    program.ops = count_ops(program.expressions())
     return program
 
 
