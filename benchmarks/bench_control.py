@@ -29,6 +29,16 @@ HARNESS = r"""
 #include <time.h>
 #include "{name}_control.h"
 
+/* a Case A-like reference and a measurement lagging it, at time t */
+static void reference(double t, double *q, double *dq, double *qr, double *dqr, double *ddqr) {{
+    int i;
+    for (i = 0; i < {n}; ++i) {{
+        qr[i] = sin(3.14159 * t + i); dqr[i] = 3.14159 * cos(3.14159 * t + i);
+        ddqr[i] = -9.8696 * qr[i];
+        q[i] = qr[i] - 0.01 * cos(7.0 * t); dq[i] = dqr[i] + 0.07 * sin(7.0 * t);
+    }}
+}}
+
 static double now(void) {{
     struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t);
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
@@ -55,11 +65,7 @@ BODY = r"""
         double t0 = now();
         for (long k = 0; k < steps; ++k) {{
             double t = (double)k * p.dt;
-            for (i = 0; i < {n}; ++i) {{
-                qr[i] = sin(3.14159 * t + i); dqr[i] = 3.14159 * cos(3.14159 * t + i);
-                ddqr[i] = -9.8696 * qr[i];
-                q[i] = qr[i] - 0.01 * cos(7.0 * t); dq[i] = dqr[i] + 0.07 * sin(7.0 * t);
-            }}
+            reference(t, q, dq, qr, dqr, ddqr);
             {name}_{law}_step(&p, &s, t, q, dq, qr, dqr, ddqr, tau);
             sink += tau[0];
         }}
@@ -67,11 +73,7 @@ BODY = r"""
         /* the same loop without the step: the reference's own cost, subtracted */
         for (long k = 0; k < steps; ++k) {{
             double t = (double)k * p.dt;
-            for (i = 0; i < {n}; ++i) {{
-                qr[i] = sin(3.14159 * t + i); dqr[i] = 3.14159 * cos(3.14159 * t + i);
-                ddqr[i] = -9.8696 * qr[i];
-                q[i] = qr[i] - 0.01 * cos(7.0 * t); dq[i] = dqr[i] + 0.07 * sin(7.0 * t);
-            }}
+            reference(t, q, dq, qr, dqr, ddqr);
             sink += q[0] + dq[0] + ddqr[0];
         }}
         double t2 = now();
@@ -82,7 +84,7 @@ BODY = r"""
 
 def c_ns_per_step(name: str, n: int, folder: Path, steps: int) -> dict:
     bodies = "".join(BODY.format(name=name, law=law, n=n) for law in LAWS)
-    (folder / "bench_control.c").write_text(HARNESS.format(name=name, steps=steps, bodies=bodies))
+    (folder / "bench_control.c").write_text(HARNESS.format(name=name, n=n, steps=steps, bodies=bodies))
     exe = folder / "bench_control"
     subprocess.run(["gcc", "-O2", "-std=c99", "-D_POSIX_C_SOURCE=199309L", f"-I{folder}",
                     str(folder / "bench_control.c"), str(folder / f"{name}_control.c"), "-o", str(exe), "-lm"],
