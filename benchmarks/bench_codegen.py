@@ -16,11 +16,10 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
-
-from derive.casadi_model import model_functions
-from derive.codegen import write_files
-from derive.pipeline import run
-from derive.robot import DEFAULT_ROBOT, load_robot
+from talon_robotics.derive.codegen.casadi import model_functions
+from talon_robotics.derive.codegen.render import write_files
+from talon_robotics.derive.input.robot import DEFAULT_ROBOT, load_robot
+from talon_robotics.derive.pipeline import run
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT = [DEFAULT_ROBOT, ROOT / "tests" / "robots" / "ur5.yaml"]

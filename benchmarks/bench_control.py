@@ -16,12 +16,12 @@ import timeit
 from pathlib import Path
 
 import numpy as np
+from talon_robotics.derive.codegen.render import write_files
+from talon_robotics.derive.control import registry
+from talon_robotics.derive.input.robot import DEFAULT_ROBOT, load_robot
+from talon_robotics.derive.pipeline import run
 
-from derive.codegen import write_files
-from derive.pipeline import run
-from derive.robot import DEFAULT_ROBOT, load_robot
-
-LAWS = ("bfasmc_nn", "fntsmc_leso", "ladrc", "computed_torque")
+LAWS = tuple(entry.name for entry in registry.laws())
 
 HARNESS = r"""
 #include <math.h>

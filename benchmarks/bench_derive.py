@@ -12,8 +12,8 @@ import sys
 import time
 from pathlib import Path
 
-from derive.pipeline import derive_model
-from derive.robot import DEFAULT_ROBOT, load_robot
+from talon_robotics.derive.input.robot import DEFAULT_ROBOT, load_robot
+from talon_robotics.derive.pipeline import derive_model
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT = [DEFAULT_ROBOT] + [ROOT / "tests" / "robots" / f for f in ("ur5.yaml", "puma560.yaml", "panda.yaml")]

@@ -19,12 +19,9 @@ import argparse
 import os
 import sys
 from dataclasses import replace
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-
-from runtime import scenarios  # noqa: E402
-from runtime.simulate import Settings, execute, prepare  # noqa: E402
+from talon_robotics.runtime import models, scenarios
+from talon_robotics.runtime.simulate import Settings, execute, prepare
 
 ANCHORS = {"hand-written C loop (floor)": 3.4e-3, "CasADi mapaccum C": 4.4e-3,
            "plain Python floats": 0.13, "numpy arrays": 1.7, "solve_ivp per period": 6.0}
@@ -44,7 +41,7 @@ def timed(scenario, law, settings, repeat: int = 1) -> tuple[float, int]:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--controllers", default=",".join(scenarios.CONTROLLERS))
+    p.add_argument("--controllers", default=",".join(models.laws(models.embedded("paper_arm"))))
     p.add_argument("--skip-solve-ivp", action="store_true")
     p.add_argument("--repeat", type=int, default=5, help="C runs per setting (best is shown)")
     args = p.parse_args(argv)

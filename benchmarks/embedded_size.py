@@ -17,9 +17,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-from derive.codegen import write_files
-from derive.pipeline import run
-from derive.robot import DEFAULT_ROBOT, load_robot
+from talon_robotics.derive.codegen.render import write_files
+from talon_robotics.derive.input.robot import DEFAULT_ROBOT, load_robot
+from talon_robotics.derive.pipeline import run
 
 CC, SIZE, NM = "arm-none-eabi-gcc", "arm-none-eabi-size", "arm-none-eabi-nm"
 CORTEX_M4 = ["-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard"]

@@ -14,12 +14,11 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests" / "embedded"))
-import firmware  # noqa: E402
-import qemu  # noqa: E402
-from derive.codegen import write_files  # noqa: E402
-from derive.pipeline import run  # noqa: E402
-from derive.robot import DEFAULT_ROBOT, load_robot  # noqa: E402
+sys.path.insert(0, str(ROOT / "tests"))
+from support.embedded import firmware, qemu  # noqa: E402
+from talon_robotics.derive.codegen.render import write_files  # noqa: E402
+from talon_robotics.derive.input.robot import DEFAULT_ROBOT, load_robot  # noqa: E402
+from talon_robotics.derive.pipeline import run  # noqa: E402
 
 SINGLE = r"""
 #include "paper_arm_model.h"

@@ -6,9 +6,9 @@ import sys
 from pathlib import Path
 
 from . import __version__
-from .codegen import write_files
+from .codegen.render import write_files
+from .input.robot import EMBEDDED_ROBOTS, RobotFileError, load_robot
 from .pipeline import run
-from .robot import EMBEDDED_ROBOTS, RobotFileError, load_robot
 
 
 def parser() -> argparse.ArgumentParser:

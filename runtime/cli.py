@@ -9,6 +9,7 @@ writes DIR/metrics.json, DIR/timeseries_<controller>.csv, PNG figures and DIR/re
 from __future__ import annotations
 
 import argparse
+import difflib
 import math
 import sys
 import time
@@ -18,11 +19,10 @@ from pathlib import Path
 import numpy as np
 
 from . import closed_loop_c, figures, gains, scenarios, trajectories
-from .models import embedded, robot_data
+from .models import embedded, laws, robot_data
 from .outputs import csv_stride, settings_block, write_metrics, write_timeseries
 from .report import case_report, robustness_report
 from .simulate import Settings, simulate
-
 
 DEFAULT_GAINS = {"case-a": "both", "case-b": "both", "robustness": "paper"}
 
@@ -50,7 +50,8 @@ def parser() -> argparse.ArgumentParser:
                                 "Case A and Case B (and a robustness study) with metrics, figures and a report.")
     p.add_argument("study", choices=["case-a", "case-b", "robustness"])
     p.add_argument("--controller", default="all",
-                   help=f"one of {', '.join(scenarios.CONTROLLERS)}, or all (default)")
+                   help="a comma-separated list of the controllers generated for the robot (its "
+                        "control module's LAWS), or all (default)")
     p.add_argument("--backend", choices=["c", "python"], default=None,
                    help="c: the whole loop in generated C (default when a C compiler is found); "
                         "python: the generated Python")
@@ -81,10 +82,19 @@ def _progress(label: str):
     return report
 
 
-def _laws(choice: str) -> list[str]:
+def _laws(choice: str, robot=None) -> list[str]:
+    """The controllers asked for; an unknown name is a ValueError with the closest known one."""
+    known = list(laws(robot or embedded("paper_arm")))
     if choice == "all":
-        return list(scenarios.CONTROLLERS)
-    return [law.strip() for law in choice.split(",")]
+        return known
+    chosen = [law.strip() for law in choice.split(",") if law.strip()]
+    for law in chosen:
+        if law not in known:
+            close = difflib.get_close_matches(law, known, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ValueError(f"--controller: unknown controller {law!r}{hint}; the generated ones are "
+                             f"{', '.join(known)}")
+    return chosen
 
 
 def run_all(scenario, laws, settings) -> list:
@@ -144,7 +154,7 @@ def simulate_case(study: str, args, settings: Settings, out: Path, kinematics: b
         shown = next((r for r in runs if r.law == "bfasmc_nn"), runs[0])
         lengths = robot_data(embedded("paper_arm_table1").robot_file).a
         frames = figures.arm_frames(lengths, shown.t, shown.q, scenarios.CASE_B_TARGET, out,
-                                    f"{scenarios.TITLES.get(shown.law, shown.law)}: the Table 1 arm reaching the leaf")
+                                    f"{shown.label}: the Table 1 arm reaching the leaf")
         paths = kinematic_paths + paths + frames
         extra = ("## Case B kinematics (Table 1 arm)\n\n"
                  f"- start pose q = ({info['start_q_deg'][0]:.1f}, {info['start_q_deg'][1]:.1f}) deg, tip at "
@@ -155,7 +165,7 @@ def simulate_case(study: str, args, settings: Settings, out: Path, kinematics: b
                  f"{info['goal_orientation_deg']:.1f} deg (paper: 115 deg)\n"
                  f"- the dynamics are the Section 5 arm's; the joint trajectory is planned on Table 1\n"
                  f"- workspace: {info['workspace_samples']} samples, {info['workspace_sampling']}"
-                 + (f"\n- Figure 19 (arm_frames.png, arm.gif) draws {scenarios.TITLES.get(shown.law, shown.law)}'s "
+                 + (f"\n- Figure 19 (arm_frames.png, arm.gif) draws {shown.label}'s "
                     f"run with {settings.gains} gains" if shown else ""))
     metrics = {"study": study, "title": scenario.title,
                "settings": settings_block(runs, {"case_b": info} if info else None),
@@ -225,6 +235,11 @@ def main(argv: list[str] | None = None) -> int:
     if missing:
         _say(f"simulate: error: {missing[0]} does not exist: run `derive` in this folder first "
              "(or set TALON_GENERATED to a generated/ folder)")
+        return 2
+    try:                       # before anything runs or is written
+        _laws(args.controller)
+    except ValueError as error:
+        _say(f"simulate: error: {error}")
         return 2
     out = args.out or Path("out") / args.study
     out.mkdir(parents=True, exist_ok=True)

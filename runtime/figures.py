@@ -14,12 +14,16 @@ import numpy as np  # noqa: E402
 from mpl_toolkits.axes_grid1.inset_locator import inset_axes  # noqa: E402
 
 from .metrics import STEADY_AFTER  # noqa: E402
-from .scenarios import TITLES  # noqa: E402
 
 MAX_POINTS = 15_000        # per line: plotting every sample of a 10 kHz run is slow and no clearer
 STYLES = {"bfasmc_nn": dict(color="tab:red"), "fntsmc_leso": dict(color="tab:blue"),
-          "ladrc": dict(color="tab:green"), "computed_torque": dict(color="tab:gray"),
-          "pd": dict(color="tab:purple")}
+          "ladrc": dict(color="tab:green"), "computed_torque": dict(color="tab:gray")}
+OTHER_COLORS = ("tab:purple", "tab:orange", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
+
+
+def style(law: str, index: int) -> dict:
+    """The paper's laws keep their colours; any other law takes the next free one."""
+    return STYLES.get(law, dict(color=OTHER_COLORS[index % len(OTHER_COLORS)]))
 
 
 def _stride(n: int) -> int:
@@ -36,10 +40,10 @@ def _save(fig, path: Path) -> Path:
 
 
 def _lines(ax, runs, values, **extra):
-    for run in runs:
+    for i, run in enumerate(runs):
         k = _stride(len(run.t))
-        ax.plot(run.t[::k], values(run)[::k], lw=1.0, label=TITLES.get(run.law, run.law),
-                **STYLES.get(run.law, {}), **extra)
+        ax.plot(run.t[::k], values(run)[::k], lw=1.0, label=run.label or run.law,
+                **style(run.law, i), **extra)
 
 
 def joint_response(runs, joint: int, path: Path, case_title: str) -> Path:
@@ -176,8 +180,8 @@ def arm_frames(lengths, t, q, target_xy, folder: Path, title: str, frames: int =
 
 def _arm_gif(lengths, t, q, target_xy, path: Path, reach: float, fps: int = 10):
     try:
-        from matplotlib.animation import FuncAnimation, PillowWriter
         import PIL  # noqa: F401
+        from matplotlib.animation import FuncAnimation, PillowWriter
     except ImportError:
         return None
     picks = np.linspace(0, len(t) - 1, int(t[-1] * fps) + 1).astype(int)
@@ -208,8 +212,8 @@ def robustness_bars(table: dict, path: Path) -> Path:
         for i, law in enumerate(laws):
             values = [table[k]["controllers"][law]["joints"][joint]["rmse_after_1s"] for k in keys]
             values = [np.nan if v is None else v for v in values]
-            ax.bar(x + (i - (len(laws) - 1) / 2) * width, values, width, label=TITLES.get(law, law),
-                   **STYLES.get(law, {}))
+            label = next(iter(table.values()))["controllers"][law].get("label", law)
+            ax.bar(x + (i - (len(laws) - 1) / 2) * width, values, width, label=label, **style(law, i))
         ax.set_yscale("log")
         ax.set_ylabel(f"RMSE e{joint + 1}, t >= 1 s [rad]")
         ax.grid(alpha=0.3, axis="y")

@@ -21,7 +21,7 @@ import numpy as np
 import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
-ROBOT_FILES = ROOT / "derive" / "robots"      # data files only; derive is never imported
+ROBOT_FILES = ROOT / "derive" / "input" / "robots"      # data files only; derive is never imported
 
 
 def cache_folder() -> Path:
@@ -122,6 +122,21 @@ def python_control(robot: RobotFiles):
     return import_by_path(robot.control(".py"), f"{robot.name}_control")
 
 
+def laws(robot: RobotFiles) -> dict:
+    """The controllers generated for a robot, in derive's order: name -> {"label", "title",
+    "in_paper"} (the generated control module's LAWS, so the runtime needs no list of its own)."""
+    control = python_control(robot)
+    if not hasattr(control, "LAWS"):
+        raise FileNotFoundError(f"{robot.control('.py')} lists no controllers (LAWS): it was generated "
+                                "by an older derive; run `derive` again")
+    return dict(control.LAWS)
+
+
+def label(robot: RobotFiles, law: str) -> str:
+    """A controller's short name for tables and figures."""
+    return laws(robot).get(law, {}).get("label", law)
+
+
 def casadi_functions(robot: RobotFiles) -> dict:
     """The CasADi Functions of <name>_model.casadi keyed by short name ("forward_dynamics",
     ...).  The file holds the robot name, then the list of Functions named <name>_<function>
@@ -168,9 +183,8 @@ def _derive_into(folder: Path, robot_file: Path, text: str) -> None:
     staging = folder.with_name(f"{folder.name}.tmp{os.getpid()}")
     staging.mkdir(parents=True, exist_ok=True)
     (staging / robot_file.name).write_text(text)
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
-    subprocess.run([sys.executable, "-m", "derive", str(staging / robot_file.name), "--out", str(staging), "-q"],
-                   check=True, env=env, cwd=ROOT)
+    subprocess.run([sys.executable, "-m", "talon_robotics.derive", str(staging / robot_file.name),
+                    "--out", str(staging), "-q"], check=True, cwd=staging)
     try:
         staging.rename(folder)
     except OSError:           # another process finished first: keep its copy

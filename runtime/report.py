@@ -5,8 +5,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .scenarios import PAPER_CONTROLLERS, TITLES
-
 # Case A, Section 5: "BFASMC-NN yields an RMSE of 0.0014 for Joint 1, representing
 # improvements of 6.7% and 30% over FNTSMC-LESO and LADRC ... For Joint 2, the corresponding
 # RMSE is reduced by 62.3% relative to FNTSMC-LESO and by 67.2% relative to LADRC."
@@ -23,6 +21,15 @@ PAPER_CASE_B_JOINT2_BEST = "bfasmc_nn"
 # Case B starts on its trajectory, so its whole run has no such transient.
 COMPARISON_RMSE = {"case-a": "rmse_after_1s", "case-b": "rmse"}
 RMSE_WORDS = {"rmse_after_1s": "RMSE over t >= 1 s", "rmse": "RMSE over the whole run"}
+
+
+def label(controllers: dict, law: str) -> str:
+    """A controller's short name, as recorded in its metrics (from the generated module)."""
+    return controllers.get(law, {}).get("label", law)
+
+
+def paper_laws(controllers: dict) -> list[str]:
+    return [law for law, m in controllers.items() if m.get("in_paper")]
 
 
 def fmt(x, digits: int = 3) -> str:
@@ -81,7 +88,7 @@ def case_a_claims(metrics: dict) -> list[list[str]]:
         if other not in controllers:
             continue
         ours = improvement(rmse("bfasmc_nn", joint), rmse(other, joint))
-        rows.append([f"joint-{joint + 1} RMSE, BFASMC-NN better than {TITLES[other]} by",
+        rows.append([f"joint-{joint + 1} RMSE, BFASMC-NN better than {label(controllers, other)} by",
                      f"{paper:g} %", _improvement_text(ours, rmse("bfasmc_nn", joint), rmse(other, joint)),
                      _verdict_improvement(ours, paper)])
     return rows
@@ -89,21 +96,22 @@ def case_a_claims(metrics: dict) -> list[list[str]]:
 
 def ranking(metrics: dict, joint: int, key: str) -> list[str]:
     controllers = metrics["controllers"]
-    present = [law for law in PAPER_CONTROLLERS if law in controllers]
+    present = paper_laws(controllers)
     score = lambda law: controllers[law]["joints"][joint][key]  # noqa: E731
     return sorted(present, key=lambda law: float("inf") if score(law) is None else score(law))
 
 
 def case_b_claims(metrics: dict) -> list[list[str]]:
     key = COMPARISON_RMSE["case-b"]
-    names = lambda laws: " < ".join(TITLES[x] for x in laws)  # noqa: E731
+    controllers = metrics["controllers"]
+    names = lambda laws: " < ".join(label(controllers, x) for x in laws)  # noqa: E731
     first = ranking(metrics, 0, key)
     second = ranking(metrics, 1, key)
     paper1 = [x for x in PAPER_CASE_B_JOINT1_ORDER if x in first]
     rows = [["joint-1 ranking (lowest RMSE first)", names(paper1), names(first),
              "agrees" if first == paper1 else "differs"]]
     if second:
-        rows.append(["joint-2 best", TITLES[PAPER_CASE_B_JOINT2_BEST], TITLES[second[0]],
+        rows.append(["joint-2 best", label(controllers, PAPER_CASE_B_JOINT2_BEST), label(controllers, second[0]),
                      "agrees" if second[0] == PAPER_CASE_B_JOINT2_BEST else "differs"])
     return rows
 
@@ -125,7 +133,7 @@ def metrics_table(metrics: dict) -> str:
     for law, m in metrics["controllers"].items():
         for j, joint in enumerate(m["joints"]):
             flags = [name for name in ("nan_torque", "nan_state", "blew_up", "lost_tracking") if m.get(name)]
-            rows.append([TITLES.get(law, law), str(j + 1)] + [fmt(joint[k]) for k, _ in METRIC_COLUMNS]
+            rows.append([m.get("label", law), str(j + 1)] + [fmt(joint[k]) for k, _ in METRIC_COLUMNS]
                         + [", ".join(flags) or "ok"])
     return _table(["controller", "joint"] + [title for _, title in METRIC_COLUMNS] + ["health"], rows)
 
@@ -137,7 +145,7 @@ def _observations(metrics: dict) -> list[str]:
     lowest_tv = min((j["tau_variation_per_s"] for m in controllers.values() for j in m["joints"]
                      if j["tau_variation_per_s"]), default=None)
     for law, m in controllers.items():
-        name = TITLES.get(law, law)
+        name = m.get("label", law)
         saturated = max(j["saturated_fraction"] or 0 for j in m["joints"])
         if saturated > 0.5:
             notes.append(f"- {name} is at its torque limit {100 * saturated:.0f} % of the time "
@@ -278,7 +286,8 @@ def robustness_report(table: dict, settings: dict, gain_set: str | None = None) 
     """table: scenario key -> {"title", "controllers": law -> metrics}.  gain_set: a second
     section's name (its heading is then a level-2 one)."""
     laws = list(next(iter(table.values()))["controllers"])
-    header = ["scenario"] + [TITLES.get(law, law) for law in laws]
+    first = next(iter(table.values()))["controllers"]
+    header = ["scenario"] + [label(first, law) for law in laws]
     rows = []
     for key, entry in table.items():
         row = [f"{key}: {entry['title']}"]

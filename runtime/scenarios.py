@@ -22,11 +22,6 @@ from . import trajectories
 from .disturbances import Disturbances
 from .models import RobotFiles, embedded
 
-CONTROLLERS = ("bfasmc_nn", "fntsmc_leso", "ladrc", "computed_torque")
-PAPER_CONTROLLERS = CONTROLLERS[:3]
-TITLES = {"bfasmc_nn": "BFASMC-NN", "fntsmc_leso": "FNTSMC-LESO", "ladrc": "LADRC",
-          "computed_torque": "computed torque (not in the paper)", "pd": "PD (stand-in)"}
-
 CASE_B_TARGET = (0.045, 0.35)     # m, the leaf in the base plane
 CASE_B_START = (0.0, 0.0)         # rad: the stretched Table 1 arm, tip at (0.509, 0)
 CASE_B_DURATION = 5.0             # s, te of eq. (42) and the simulated time

@@ -12,7 +12,7 @@ from . import closed_loop_c, gains
 from .disturbances import draw
 from .loop import LoopInputs, LoopOutputs, run_python
 from .metrics import run_metrics
-from .models import RobotFiles, perturbed, python_control, robot_data
+from .models import RobotFiles, laws, perturbed, python_control, robot_data
 from .plant import PythonPlant, StickSlip
 from .scenarios import Scenario
 
@@ -54,6 +54,7 @@ class Run:
     seconds: float
     params: dict = field(default_factory=dict)   # controller parameters used
     metrics: dict = field(default_factory=dict)
+    label: str = ""                              # the law's short name (from the generated module)
 
 
 def plant_of(scenario: Scenario) -> RobotFiles:
@@ -103,6 +104,9 @@ def simulate(scenario: Scenario, law: str, settings: Settings = Settings(), prog
               out.steps_done, out.seconds, inputs.params)
     tau_max = np.broadcast_to(np.asarray(inputs.params["tau_max"], dtype=float), (q.shape[1],))
     run.metrics = run_metrics(inputs.t, inputs.qr, q, dq, applied, settings.dt, tau_max, out.steps_done)
+    about = laws(scenario.robot).get(law, {})
+    run.label = about.get("label", law)
+    run.metrics["label"], run.metrics["in_paper"] = run.label, bool(about.get("in_paper", False))
     run.metrics["faults"] = float(out.final_state.get("faults", 0.0))
     run.metrics["final_state"] = small_fields(out.final_state, q.shape[1])
     run.metrics["wall_seconds"] = out.seconds

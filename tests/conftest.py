@@ -1,7 +1,6 @@
 """Shared fixtures: each robot is derived once per test session into a temporary folder."""
 import pytest
-
-from harness import ALL_ROBOT_FILES, CModule, generate_file
+from support.harness import ALL_ROBOT_FILES, CModule, generate_file
 
 
 @pytest.fixture(scope="session")

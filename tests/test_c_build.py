@@ -13,9 +13,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from derive.robot import DEFAULT_ROBOT
-from harness import ALL_ROBOT_FILES, ROOT, STRICT_FLAGS, relative_error
+from support.harness import ALL_ROBOT_FILES, ROOT, STRICT_FLAGS, relative_error
+from talon_robotics.derive.input.robot import DEFAULT_ROBOT
 
 # The contract (harness.STRICT_FLAGS), plus -Wvla: C99 allows VLAs, firmware must not have them.
 FLAGS = [*STRICT_FLAGS, "-Wvla", "-O2"]      # -O2: some warnings need the optimiser's analysis

@@ -24,12 +24,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 import sympy as sp
-
-from derive import casadi_model
-from derive.model import model_specs
-from derive.robot import DEFAULT_ROBOT, Robot
-from derive.symbolic import Graph, chain_from_robot
-from harness import ROOT, relative_error
+from support.harness import ROOT, relative_error
+from talon_robotics.derive.codegen import casadi as casadi_model
+from talon_robotics.derive.input.robot import DEFAULT_ROBOT, Robot
+from talon_robotics.derive.mechanics.chain import chain_from_robot
+from talon_robotics.derive.mechanics.graph import Graph
+from talon_robotics.derive.mechanics.model import model_specs
 
 PAPER_ARM = DEFAULT_ROBOT
 ROBOTS = [PAPER_ARM, ROOT / "tests" / "robots" / "ur5.yaml", ROOT / "tests" / "robots" / "panda.yaml"]

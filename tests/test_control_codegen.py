@@ -2,11 +2,11 @@
 closed-loop run of Case A on the paper arm; the C builds cleanly in double and float."""
 import numpy as np
 import pytest
+from support.harness import STRICT_FLAGS, CModule, import_by_path
+from talon_robotics.derive.control import registry
+from talon_robotics.derive.input.robot import DEFAULT_ROBOT
 
-from derive.robot import DEFAULT_ROBOT
-from harness import CModule, STRICT_FLAGS, import_by_path
-
-LAWS = ("bfasmc_nn", "fntsmc_leso", "ladrc", "computed_torque")
+LAWS = tuple(entry.name for entry in registry.laws())
 
 
 @pytest.fixture(scope="module")

@@ -8,11 +8,10 @@ import dataclasses
 import casadi as ca
 import numpy as np
 import pytest
-
 from conftest import ROBOT_PARAMS
-from derive import casadi_model
-from derive.robot import Friction, load_robot
-from harness import ROOT, generate, relative_error
+from support.harness import ROOT, generate, relative_error
+from talon_robotics.derive.codegen import casadi as casadi_model
+from talon_robotics.derive.input.robot import Friction, load_robot
 
 STATES = 10
 
@@ -148,7 +147,7 @@ def rk4(f, x, h, steps):
 
 
 # Small arms only: each needs a derivation of its own (the frictionless copy).
-ENERGY_ROBOTS = [ROOT / "derive" / "robots" / "paper_arm.yaml",
+ENERGY_ROBOTS = [ROOT / "derive" / "input" / "robots" / "paper_arm.yaml",
                  ROOT / "tests" / "robots" / "chain3_standard.yaml"]
 
 

@@ -2,10 +2,9 @@
 reference.py), for the paper arm and chains of 3, 6 and 7 joints in both DH conventions."""
 import numpy as np
 import pytest
-
 from conftest import ROBOT_PARAMS
-from harness import relative_error
-from reference import PinocchioReference, random_state
+from support.harness import relative_error
+from support.reference import PinocchioReference, random_state
 
 TOLERANCE = 1e-9
 STATES = 25
@@ -56,7 +55,7 @@ def test_generated_c_matches_pinocchio(path, generated_robots, c_models):
 
 def test_python_batch_evaluation_matches_single_states(generated_robots):
     """A batch of states gives the same numbers as one state at a time."""
-    from harness import ALL_ROBOT_FILES
+    from support.harness import ALL_ROBOT_FILES
     generated = generated_robots(ALL_ROBOT_FILES[-1])
     model = generated.python()
     q, dq, ddq, tau = (np.array(x) for x in zip(*states(generated.robot, 8)))

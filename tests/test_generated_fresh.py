@@ -5,10 +5,9 @@ import subprocess
 import sys
 
 import pytest
-
-from derive.pipeline import run
-from derive.robot import EMBEDDED_ROBOTS, load_robot
-from harness import ROOT
+from support.harness import ROOT
+from talon_robotics.derive.input.robot import EMBEDDED_ROBOTS, load_robot
+from talon_robotics.derive.pipeline import run
 
 
 def readable_diff(name, expected: bytes, actual: bytes, limit=40) -> str:
@@ -42,7 +41,7 @@ def test_derive_is_deterministic_across_processes(tmp_path):
     for seed in ("1", "2"):
         out = tmp_path / seed
         env = {**os.environ, "PYTHONHASHSEED": seed}
-        subprocess.run([sys.executable, "-m", "derive", "-q", str(EMBEDDED_ROBOTS[0]), "--out", str(out)],
+        subprocess.run([sys.executable, "-m", "talon_robotics.derive", "-q", str(EMBEDDED_ROBOTS[0]), "--out", str(out)],
                        check=True, env=env, cwd=ROOT)
         outputs.append({p.name: p.read_bytes() for p in sorted(out.iterdir())})
     assert outputs[0] == outputs[1]

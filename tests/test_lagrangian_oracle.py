@@ -1,4 +1,4 @@
-"""derive/dynamics.py against closed forms and the naive expanded Lagrangian (derive/lagrangian.py).
+"""derive/mechanics/dynamics.py against closed forms and the naive expanded Lagrangian (support/lagrangian.py).
 
 * The paper arm with every parameter a symbol: M, C, G from Dynamics (composite inertias,
   Echeandia-Wensing Coriolis, subtree first moments) and from the expanded Lagrangian are
@@ -9,33 +9,42 @@
 import numpy as np
 import pytest
 import sympy as sp
-
-from derive.dynamics import Dynamics
-from derive.kinematics import joint_symbols
-from derive.lagrangian import expanded_lagrangian
-from derive.robot import load_robot
-from derive.symbolic import Chain, Graph, Link, add_point_mass, body_from_com, chain_from_robot
-from harness import ROOT, relative_error
+from support.harness import ROOT, relative_error
+from support.lagrangian import OracleLink, expanded_lagrangian, oracle_links
+from talon_robotics.derive.input.robot import load_robot
+from talon_robotics.derive.mechanics.chain import (
+    IDENTITY,
+    Chain,
+    add_point_mass,
+    body_from_com,
+)
+from talon_robotics.derive.mechanics.dh import dh_joint
+from talon_robotics.derive.mechanics.dynamics import Dynamics
+from talon_robotics.derive.mechanics.graph import Graph
+from talon_robotics.derive.mechanics.kinematics import joint_symbols
 
 l1, l2, c1, c2, m1, m2, me, I1, I2, g = sp.symbols("l1 l2 c1 c2 m1 m2 me I1 I2 g", positive=True)
 q, dq = joint_symbols(2, "q"), joint_symbols(2, "dq")   # the paper's q1, q2 are q0, q1 here
 
 
-def symbolic_paper_arm() -> Chain:
+GRAVITY = (sp.Integer(0), -g, sp.Integer(0))
+
+
+def symbolic_paper_arm_links() -> list[OracleLink]:
     """Standard DH, a_i = l_i, frame i at the distal end of link i, so the com of link i is at
     x = c_i - l_i; the payload me is a point mass at the origin of frame 2."""
-    def link(length, body):
-        zero = sp.Integer(0)
-        return Link(length, zero, zero, zero, body, zero, zero)
-
     def body(m, length, c, inertia):
         return body_from_com(m, [c - length, 0, 0], sp.diag(inertia, inertia, inertia).tolist())
+    zero = sp.Integer(0)
+    return [OracleLink("standard", l1, zero, zero, zero, body(m1, l1, c1, I1)),
+            OracleLink("standard", l2, zero, zero, zero, add_point_mass(body(m2, l2, c2, I2), me, [0, 0, 0]))]
 
-    identity = tuple(tuple(row) for row in sp.eye(3).tolist())
-    return Chain("paper_arm", "standard", (sp.Integer(0), -g, sp.Integer(0)),
-                 (link(l1, body(m1, l1, c1, I1)),
-                  link(l2, add_point_mass(body(m2, l2, c2, I2), me, [0, 0, 0]))),
-                 identity, (sp.Integer(0),) * 3)
+
+def symbolic_paper_arm() -> Chain:
+    """The same arm as the chain the mechanics stage derives from."""
+    joints = tuple(dh_joint(link.dh, link.a, link.alpha, link.d, link.offset, link.body, 0, 0)
+                   for link in symbolic_paper_arm_links())
+    return Chain("paper_arm", GRAVITY, joints, IDENTITY)
 
 
 def closed_form():
@@ -66,11 +75,11 @@ def assert_exactly_equal(derived, expected, name):
         assert difference == 0, f"{name}[{i}][{j}]: derived - closed form = {difference}"
 
 
-@pytest.mark.parametrize("method", [derived_by_dynamics,
-                                    lambda chain: expanded_lagrangian(chain, q, dq)],
+@pytest.mark.parametrize("method", [lambda: derived_by_dynamics(symbolic_paper_arm()),
+                                    lambda: expanded_lagrangian(symbolic_paper_arm_links(), GRAVITY, q, dq)],
                          ids=["dynamics", "expanded_lagrangian"])
 def test_paper_arm_closed_form_is_reproduced_exactly(method):
-    derived = method(symbolic_paper_arm())
+    derived = method()
     for name, d, e in zip("MCG", derived, closed_form()):
         assert d.shape == e.shape, name
         assert_exactly_equal(d, e, name)
@@ -81,9 +90,9 @@ CHAIN3 = [ROOT / "tests" / "robots" / f"chain3_{dh}.yaml" for dh in ("standard",
 
 @pytest.mark.parametrize("path", CHAIN3, ids=[p.stem for p in CHAIN3])
 def test_chain3_oracle_matches_generated_python(path, generated_robots):
-    chain = chain_from_robot(load_robot(path))
+    robot = load_robot(path)
     qs, dqs = joint_symbols(3, "q"), joint_symbols(3, "dq")
-    oracle = sp.lambdify([qs, dqs], expanded_lagrangian(chain, qs, dqs))
+    oracle = sp.lambdify([qs, dqs], expanded_lagrangian(oracle_links(robot), robot.gravity, qs, dqs))
     model = generated_robots(path).python()
     rng = np.random.default_rng(7)
     for _ in range(5):
@@ -96,15 +105,17 @@ def test_chain3_oracle_matches_generated_python(path, generated_robots):
 
 
 def test_numeric_planar_ik_reaches_the_target_and_reports_unreachable_ones():
-    """derive.kinematics.solve_planar_2r: both elbows reach the target; a target out of the
-    annulus [|l1 - l2|, l1 + l2] raises UnreachableTarget with the reach in the message."""
+    """The analytic IK of derive.mechanics.planar_ik evaluated numerically (support.planar_ik):
+    both elbows reach the target; a target out of the annulus [|l1 - l2|, l1 + l2] raises
+    UnreachableTarget with the reach in the message."""
     import math
 
-    from derive.kinematics import UnreachableTarget, solve_planar_2r
-    from derive.robot import EMBEDDED_ROBOTS, load_robot
-    from derive.symbolic import chain_from_robot
-    chain = chain_from_robot(load_robot(EMBEDDED_ROBOTS[1]))        # Table 1 geometry
-    l1, l2 = float(chain.links[0].a), float(chain.links[1].a)
+    from support.planar_ik import UnreachableTarget, solve_planar_2r
+    from talon_robotics.derive.input.robot import EMBEDDED_ROBOTS
+    from talon_robotics.derive.mechanics.chain import chain_from_robot
+    robot = load_robot(EMBEDDED_ROBOTS[1])                            # Table 1 geometry
+    chain = chain_from_robot(robot)
+    l1, l2 = robot.joints[0].a, robot.joints[1].a
     for elbow in ("up", "down"):
         q1, q2 = solve_planar_2r(chain, 0.045, 0.35, elbow)
         tip = (l1 * math.cos(q1) + l2 * math.cos(q1 + q2), l1 * math.sin(q1) + l2 * math.sin(q1 + q2))

@@ -1,6 +1,6 @@
-"""The controllers of derive/laws.py at the sympy level, in closed loop.
+"""The controllers of derive/control/ (through the law registry) at the sympy level, in closed loop.
 
-Each law is wrapped by :func:`derive.control.wrap_law` (saturation, non-finite fallback),
+Each law is wrapped by :func:`derive.control.law.wrap_law` (saturation, non-finite fallback),
 lambdified (the graph definitions it uses first, then one CSE) and run at a fixed sample
 time against a plant that owes nothing to the derivation: Pinocchio's forward dynamics
 (tests/reference.py), RK4 with the torque held over the step (ZOH), one RK4 step per
@@ -33,15 +33,15 @@ import math
 import numpy as np
 import pytest
 import sympy as sp
+from support.reference import PinocchioReference
 from sympy.printing.numpy import NumPyPrinter
 from sympy.printing.pycode import PythonCodePrinter
-
-from derive import laws
-from derive.control import ControlSymbols, IsFinite, wrap_law
-from derive.dynamics import Dynamics
-from derive.robot import DEFAULT_ROBOT, load_robot
-from derive.symbolic import Graph, chain_from_robot
-from reference import PinocchioReference
+from talon_robotics.derive.control import registry
+from talon_robotics.derive.control.law import ControlSymbols, IsFinite, wrap_law
+from talon_robotics.derive.input.robot import DEFAULT_ROBOT, load_robot
+from talon_robotics.derive.mechanics.chain import chain_from_robot
+from talon_robotics.derive.mechanics.dynamics import Dynamics
+from talon_robotics.derive.mechanics.graph import Graph
 
 ROBOT = load_robot(DEFAULT_ROBOT)
 N = ROBOT.dof
@@ -49,7 +49,7 @@ LIMITS = [j.limits.torque for j in ROBOT.joints]
 DT = 1e-4
 CASE_A_Q0 = np.radians([2.8, 2.8])
 NOISE = 0.15
-LAW_NAMES = ["bfasmc_nn", "fntsmc_leso", "ladrc", "computed_torque"]
+LAW_NAMES = [entry.name for entry in registry.laws()]
 WRAPPER_FIELDS = {"dt", "tau_max", "tau_prev", "faults"}
 
 
@@ -138,7 +138,7 @@ def derivation():
     sym = ControlSymbols(N)
     chain, graph = chain_from_robot(ROBOT), Graph()
     dyn = Dynamics(graph, chain, sym.q)
-    return sym, chain, graph, dyn, laws.all_laws(chain, graph, dyn, sym)
+    return sym, chain, graph, dyn, [entry.build(chain, graph, dyn, sym) for entry in registry.laws()]
 
 
 @functools.lru_cache(maxsize=None)

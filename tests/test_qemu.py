@@ -1,16 +1,11 @@
 """Embedded proof: the paper arm's model and BFASMC-NN step, cross-compiled in float for a
 Cortex-M4F (QEMU mps2-an386), print the same torques as the host float build."""
 import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
-
-sys.path.insert(0, str(Path(__file__).resolve().parent / "embedded"))
-import firmware  # noqa: E402
-import qemu  # noqa: E402
-from derive.robot import DEFAULT_ROBOT  # noqa: E402
+from support.embedded import firmware, qemu
+from talon_robotics.derive.input.robot import DEFAULT_ROBOT
 
 pytestmark = pytest.mark.skipif(bool(qemu.available()), reason=f"missing: {qemu.available()} "
                                 "(Debian gcc-arm-none-eabi, libnewlib-arm-none-eabi, qemu-system-arm)")

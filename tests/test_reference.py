@@ -15,9 +15,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from derive.robot import Friction, load_robot
-from reference import PinocchioReference, base_transform, random_state
+from support.reference import PinocchioReference, base_transform, random_state
+from talon_robotics.derive.input.robot import Friction, load_robot
 
 HERE = Path(__file__).resolve().parent
 

@@ -11,9 +11,17 @@ from pathlib import Path
 
 import pytest
 import yaml
-
-from derive.robot import (DEFAULT_ROBOT, EMBEDDED_ROBOTS, BasePose, Friction, Limits,
-                          Payload, RobotFileError, load_robot, parse_robot)
+from talon_robotics.derive.input.robot import (
+    DEFAULT_ROBOT,
+    EMBEDDED_ROBOTS,
+    BasePose,
+    Friction,
+    Limits,
+    Payload,
+    RobotFileError,
+    load_robot,
+    parse_robot,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 DROP = object()   # an override value that removes the key
@@ -196,7 +204,7 @@ CLI_CASES = ["malformed_yaml", "missing_field", "unknown_field", "wrong_type", "
 
 
 def _run_main(capsys, bad: Path, out: Path) -> str:
-    from derive.cli import main
+    from talon_robotics.derive.cli import main
     assert main([str(bad), "--out", str(out)]) == 2
     stderr = capsys.readouterr().err
     assert "Traceback" not in stderr
@@ -228,7 +236,7 @@ def test_cli_bad_file_leaves_existing_out_dir_alone(tmp_path, capsys, case):
 
 def test_cli_subprocess_exit_status(tmp_path):
     bad, out = write(tmp_path, BAD["inertia_not_psd"][0]), tmp_path / "out"
-    proc = subprocess.run([sys.executable, "-m", "derive", str(bad), "--out", str(out)],
+    proc = subprocess.run([sys.executable, "-m", "talon_robotics.derive", str(bad), "--out", str(out)],
                           cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr
@@ -238,8 +246,8 @@ def test_cli_subprocess_exit_status(tmp_path):
 
 def test_unwritable_output_folder_is_one_clear_error(tmp_path, capsys):
     """An output path that cannot be a folder: one `derive: error:` line, exit 1."""
-    from derive.cli import main
-    from derive.robot import DEFAULT_ROBOT
+    from talon_robotics.derive.cli import main
+    from talon_robotics.derive.input.robot import DEFAULT_ROBOT
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")
     assert main([str(DEFAULT_ROBOT), "--out", str(blocker / "out"), "-q"]) == 1

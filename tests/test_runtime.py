@@ -12,15 +12,23 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-
-from runtime import closed_loop_c, disturbances, gains, integrate, metrics, models, scenarios, trajectories
-from runtime.plant import PythonPlant, StickSlip, stick_slip_friction
-from runtime.simulate import Settings, execute, prepare, simulate
-from test_runtime_standin import write_standin
+from support.standin import write_standin
+from talon_robotics.runtime import (
+    closed_loop_c,
+    disturbances,
+    gains,
+    integrate,
+    metrics,
+    models,
+    scenarios,
+    trajectories,
+)
+from talon_robotics.runtime.plant import PythonPlant, StickSlip, stick_slip_friction
+from talon_robotics.runtime.simulate import Settings, execute, prepare, simulate
 
 PAPER_ARM = models.embedded("paper_arm")
 TABLE1 = models.embedded("paper_arm_table1")
-REAL_LAWS = list(scenarios.CONTROLLERS)
+REAL_LAWS = list(models.laws(PAPER_ARM))
 needs_cc = pytest.mark.skipif(not closed_loop_c.available(), reason="no C compiler")
 
 
@@ -52,8 +60,8 @@ def short(scenario, robot, duration):
 def test_runtime_never_imports_sympy_or_derive():
     import subprocess
     import sys
-    code = ("import sys, runtime.cli, runtime.closed_loop_c, runtime.simulate; "
-            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('sympy', 'derive')))")
+    code = ("import sys, talon_robotics.runtime.cli, talon_robotics.runtime.closed_loop_c, talon_robotics.runtime.simulate; "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'sympy' or m.startswith('talon_robotics.derive')))")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                             cwd=models.ROOT)
     assert result.stdout.strip() == "[]"
@@ -367,7 +375,7 @@ def test_gain_sets_change_only_b0_and_delta_m():
 
 
 def test_cli_gains_matched_runs_and_records_the_values(tmp_path):
-    from runtime import cli
+    from talon_robotics.runtime import cli
     out = tmp_path / "m"
     assert cli.main(["case-a", "--gains", "matched", "--controller", "fntsmc_leso,bfasmc_nn", "--backend", "python",
                      "--duration", "0.2", "--out", str(out)]) == 0
@@ -390,7 +398,7 @@ def test_cli_gains_matched_runs_and_records_the_values(tmp_path):
 # --- the command --------------------------------------------------------------------------
 
 def test_cli_writes_the_files(standin, tmp_path, monkeypatch):
-    from runtime import cli
+    from talon_robotics.runtime import cli
     monkeypatch.setenv("TALON_GENERATED", str(standin.folder.parent))
     law = "pd"
     out_a, out_b = tmp_path / "a", tmp_path / "b"
@@ -425,7 +433,7 @@ def test_cli_writes_the_files(standin, tmp_path, monkeypatch):
                                            ("--duration", "0"), ("--samples", "-5")])
 def test_cli_refuses_non_physical_settings(option, value, capsys):
     """A NaN, infinite, zero or negative setting: argparse's one-line error, exit 2."""
-    from runtime.cli import main
+    from talon_robotics.runtime.cli import main
     with pytest.raises(SystemExit) as stop:
         main(["case-a", option, value])
     assert stop.value.code == 2

@@ -7,7 +7,33 @@ from math import acos, asin, atan, atan2, cos, exp, isfinite, log, sin, sqrt, ta
 
 import numpy as np
 
+__all__ = [
+    'DOF',
+    'LAWS',
+    'bfasmc_nn_init',
+    'bfasmc_nn_reset',
+    'bfasmc_nn_step',
+    'fntsmc_leso_init',
+    'fntsmc_leso_reset',
+    'fntsmc_leso_step',
+    'ladrc_init',
+    'ladrc_reset',
+    'ladrc_step',
+    'computed_torque_init',
+    'computed_torque_reset',
+    'computed_torque_step',
+]
+
 DOF = 2
+
+#: The controllers of this module, in the order derive generated them: name -> label (for
+#: tables and figures), title, and whether the law is one of the paper's three.
+LAWS = {
+    'bfasmc_nn': {'label': 'BFASMC-NN', 'title': 'BFASMC-NN (Chen et al. 2026)', 'in_paper': True},
+    'fntsmc_leso': {'label': 'FNTSMC-LESO', 'title': 'FNTSMC-LESO (Ding et al. 2023, ref. [41])', 'in_paper': True},
+    'ladrc': {'label': 'LADRC', 'title': 'LADRC (Ding & Wu 2019, ref. [42])', 'in_paper': True},
+    'computed_torque': {'label': 'computed torque (not in the paper)', 'title': 'Computed torque (derived model)', 'in_paper': False},
+}
 
 
 def _floats(name, values, size):

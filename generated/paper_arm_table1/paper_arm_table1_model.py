@@ -7,6 +7,19 @@ from math import acos, asin, atan, atan2, cos, exp, isfinite, log, sin, sqrt, ta
 
 import numpy as np
 
+__all__ = [
+    'DOF',
+    'mass_matrix',
+    'coriolis_matrix',
+    'gravity_torque',
+    'friction_torque',
+    'inverse_dynamics',
+    'forward_dynamics',
+    'end_effector_pose',
+    'jacobian',
+    'inverse_kinematics',
+]
+
 DOF = 2
 
 

@@ -3,11 +3,12 @@ from __future__ import annotations
 
 import sympy as sp
 
+from ..codegen.program import Argument, FunctionSpec
+from .chain import Chain
 from .dynamics import Dynamics
-from .kinematics import (end_effector_pose, is_planar_2r, jacobian, joint_symbols,
-                         planar_2r_inverse_kinematics)
-from .spec import Argument, FunctionSpec
-from .symbolic import Chain, Graph
+from .graph import Graph
+from .kinematics import end_effector_pose, jacobian, joint_symbols
+from .planar_ik import is_planar_2r, planar_2r_inverse_kinematics
 
 
 def _flat(matrix) -> tuple:

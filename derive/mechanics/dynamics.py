@@ -26,137 +26,54 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .kinematics import LinkTransform, joint_trig
-from .symbolic import (Chain, Graph, add, cross, dot, matTvec, matmul, matvec, scale, sin_cos,
-                       sub, transpose)
+from .chain import Chain, Joint, Transform, compose
+from .graph import (
+    Graph,
+    add,
+    cross,
+    dot,
+    matmul,
+    matTvec,
+    matvec,
+    scale,
+    skew,
+    sub,
+    transpose,
+)
+from .kinematics import joint_trig
+from .spatial import (
+    Z_AXIS,
+    Inertia,
+    apply_inertia,
+    force_through,
+    inertia_rotz,
+    inertia_sum,
+    inertia_through,
+    motion_dot_force,
+    motion_through,
+    plain_sum,
+    rotz,
+    rotz_matrix,
+    rotz_T,
+    split_axisymmetric,
+)
 
-ZERO3 = (0, 0, 0)
-
-
-@dataclass(frozen=True)
-class Inertia:
-    """Spatial inertia about a frame origin: mass, first moment h = m c, rotational inertia."""
-    mass: sp.Expr
-    h: list
-    rot: list   # 3x3 symmetric
-
-
-# ---- joint frames ---------------------------------------------------------------------------
-#
-# Dynamics run in joint frames J_i: frame i-1 rotated by the joint angle, so that every joint
-# turns about its own z axis, S_i = (z, 0), and every link transform is a constant P_i followed
-# by Rz(theta_i).  Modified DH: P_i = Rx(alpha_i) Tx(a_i) Tz(d_i).  Standard DH: frame i =
-# J_i K_i with K_i = Tz(d_i) Tx(a_i) Rx(alpha_i), so P_i = K_{i-1} and link i's inertia is
-# moved from frame i to J_i once, numerically.  Constants fold into numbers, and Rz is sparse.
 
 @dataclass(frozen=True)
 class JointLink:
-    P: LinkTransform      # constant transform J_{i-1} -> (J_i before the rotation)
+    """How joint frame J_i hangs from J_{i-1}: a constant transform P, then Rz(theta_i).
+    Dynamics run in joint frames, where every joint turns about its own z axis, S_i = (z, 0):
+    constants fold into numbers, and Rz is sparse."""
+    P: Transform
     c: sp.Expr            # cos(theta_i)
     s: sp.Expr            # sin(theta_i)
 
 
-def constant_transform(dh: str, link) -> LinkTransform:
-    sa, ca = sin_cos(link.alpha)
-    if dh == "modified":      # Rx(alpha) Tx(a) Tz(d)
-        return LinkTransform([[1, 0, 0], [0, ca, -sa], [0, sa, ca]], [link.a, -sa * link.d, ca * link.d])
-    # standard K: Tz(d) Tx(a) Rx(alpha)
-    return LinkTransform([[1, 0, 0], [0, ca, -sa], [0, sa, ca]], [link.a, 0, link.d])
-
-
-IDENTITY = LinkTransform([[1, 0, 0], [0, 1, 0], [0, 0, 1]], [0, 0, 0])
-
-
-def rotz(c, s, v):
-    return [c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]]
-
-
-def rotz_T(c, s, v):
-    return [c * v[0] + s * v[1], c * v[1] - s * v[0], v[2]]
-
-
-def rotz_matrix(c, s, A):
-    """Rz A Rz^T for a general 3x3 A."""
-    columns = [rotz(c, s, [A[0][j], A[1][j], A[2][j]]) for j in range(3)]
-    rows = [[columns[j][r] for j in range(3)] for r in range(3)]
-    return [rotz(c, s, row) for row in rows]
-
-
-# ---- spatial operations --------------------------------------------------------------------
-
-def motion_through(X: LinkTransform, w, v):
-    """^cX_p for a rigid transform X = ^pT_c: motion vector of the parent in child coordinates."""
-    return matTvec(X.R, w), matTvec(X.R, add(v, cross(w, X.p)))
-
-
-def force_through(X: LinkTransform, n, f):
-    """^pX_c^*: force vector of the child in parent coordinates."""
-    Rf = matvec(X.R, f)
-    return add(matvec(X.R, n), cross(X.p, Rf)), Rf
-
-
-def apply_inertia(I: Inertia, w, v):
-    return add(matvec(I.rot, w), cross(I.h, v)), sub(scale(I.mass, v), cross(I.h, w))
-
-
-def motion_dot_force(w, v, n, f):
-    return dot(w, n) + dot(v, f)
-
-
-def inertia_through(X: LinkTransform, I: Inertia) -> Inertia:
-    """^pX_c^* I ^cX_p for X = ^pT_c = (R, p): with h' = R h,
-    I_O' = R I R^T - (p h'^T + h' p^T - 2 p.h' 1) - m (p p^T - p.p 1)."""
-    R, p, m = X.R, X.p, I.mass
-    hr = matvec(R, I.h)
-    RIRt = matmul(matmul(R, I.rot), transpose(R))
-    ph, pp = dot(p, hr), dot(p, p)
-    rot = [[RIRt[i][j] - p[i] * hr[j] - hr[i] * p[j] - m * p[i] * p[j]
-            + ((2 * ph + m * pp) if i == j else 0) for j in range(3)] for i in range(3)]
-    return Inertia(m, add(hr, scale(m, p)), rot)
-
-
-def inertia_rotz(g: Graph, c2, s2, I: Inertia, c, s) -> Inertia:
-    """Rz I Rz^T in the double-angle form (c2 = cos 2theta, s2 = sin 2theta): 14 operations
-    instead of about 40, and no sin^2 + cos^2 left for a simplifier to find."""
-    r = I.rot
-    mean, half = g.let((r[0][0] + r[1][1]) / 2), g.let((r[0][0] - r[1][1]) / 2)
-    x = g.let(half * c2 - r[0][1] * s2)
-    xy = g.let(half * s2 + r[0][1] * c2)
-    xz, yz = g.let(c * r[0][2] - s * r[1][2]), g.let(s * r[0][2] + c * r[1][2])
-    rot = [[g.let(mean + x), xy, xz], [xy, g.let(mean - x), yz], [xz, yz, r[2][2]]]
-    return Inertia(I.mass, g.vec(rotz(c, s, I.h)), rot)
-
-
-def body_inertia(chain: Chain, i: int) -> Inertia:
-    """Link i's inertia in joint frame J_i."""
-    b = chain.links[i].body
-    I = Inertia(b.mass, list(b.first_moment), [list(r) for r in b.inertia])
-    if chain.dh == "standard":
-        I = inertia_through(constant_transform("standard", chain.links[i]), I)
-    return I
-
-
-def inertia_sum(g: Graph, a: Inertia, b: Inertia) -> Inertia:
-    return Inertia(g.let(a.mass + b.mass), g.vec(add(a.h, b.h)),
-                   g.mat([[a.rot[i][j] + b.rot[i][j] for j in range(3)] for i in range(3)]))
-
-
-def split_axisymmetric(I: Inertia) -> tuple[Inertia, Inertia]:
-    """I = kept + moved with moved = (m, (0, 0, h_z), I_yy (1 - z z^T)): moved is unchanged
-    by Rz and moved S = 0 for S = (z, 0), so neither its kinetic nor its potential energy
-    depends on the joint angle or rate, and it may ride on the parent link instead, with the
-    same torques (Khalil's grouping of YY, MZ and M; Gautier & Khalil, 1990)."""
-    (xx, xy, xz), (_, yy, yz), (_, _, zz) = I.rot
-    kept = Inertia(0, [I.h[0], I.h[1], 0], [[xx - yy, xy, xz], [xy, 0, yz], [xz, yz, zz]])
-    moved = Inertia(I.mass, [0, 0, I.h[2]], [[yy, 0, 0], [0, yy, 0], [0, 0, 0]])
-    return kept, moved
-
-
-def plain_sum(a: Inertia, b: Inertia) -> Inertia:
-    return Inertia(a.mass + b.mass, add(a.h, b.h), [add(ra, rb) for ra, rb in zip(a.rot, b.rot)])
-
-
-Z_AXIS = ([0, 0, 1], [0, 0, 0])
+def body_in_joint_frame(joint: Joint) -> Inertia:
+    """Link i's inertia moved from link frame i to joint frame J_i (once, numerically)."""
+    b = joint.body
+    inertia = Inertia(b.mass, list(b.first_moment), [list(r) for r in b.inertia])
+    return inertia if joint.after.is_identity else inertia_through(joint.after, inertia)
 
 
 # ---- the model ----------------------------------------------------------------------------
@@ -168,15 +85,12 @@ class Dynamics:
     def __init__(self, graph: Graph, chain: Chain, q):
         self.g, self.chain, self.n = graph, chain, chain.dof
         trig = joint_trig(graph, chain, q)
-        self.links = []
-        for i, (s, c) in enumerate(trig):
-            if chain.dh == "modified":
-                P = constant_transform("modified", chain.links[i])
-            else:
-                P = IDENTITY if i == 0 else constant_transform("standard", chain.links[i - 1])
-            self.links.append(JointLink(P, c, s))
+        # J_{i-1} -> J_i before the rotation: link i-1's `after`, then joint i's `before`
+        afters = [None] + [j.after for j in chain.joints[:-1]]
+        self.links = [JointLink(joint.before if after is None else compose(after, joint.before), c, s)
+                      for joint, after, (s, c) in zip(chain.joints, afters, trig)]
         self.double_angle = [(graph.let(1 - 2 * s * s), graph.let(2 * s * c)) for s, c in trig]
-        self.bodies = [body_inertia(chain, i) for i in range(self.n)]
+        self.bodies = [body_in_joint_frame(joint) for joint in chain.joints]
         self._composites = None
         self.grouped = self._grouped_bodies()
 
@@ -249,7 +163,7 @@ class Dynamics:
 
     def friction_torque(self, dq):
         return [self.g.let(l.viscous * dqi + l.coulomb * sp.sign(dqi))
-                for l, dqi in zip(self.chain.links, dq)]
+                for l, dqi in zip(self.chain.joints, dq)]
 
     def velocities(self, dq):
         """Joint-frame spatial velocities v_i and the axis rates dS_i = v_i x S_i."""
@@ -348,7 +262,7 @@ class Dynamics:
         wI = [cross(w, [I.rot[0][j], I.rot[1][j], I.rot[2][j]]) for j in range(3)]  # columns of w x I
         Iw = [cross(w, I.rot[r]) for r in range(3)]      # rows of I w x are -(w x I_row)
         vh = g.let(dot(v, I.h))
-        B11 = [[(wI[c][r] + Iw[r][c] - skew3(nvec)[r][c]
+        B11 = [[(wI[c][r] + Iw[r][c] - skew(nvec)[r][c]
                  - v[r] * I.h[c] - I.h[r] * v[c] + (2 * vh if r == c else 0)) / 2
                 for c in range(3)] for r in range(3)]
         return g.mat(B11), mom
@@ -375,10 +289,6 @@ class Dynamics:
         bias = self.rnea(dq, [0] * self.n)
         rhs = [self.g.let(t - b - f) for t, b, f in zip(tau, bias, self.friction_torque(dq))]
         return ldlt_solve(self.g, self.mass_matrix(), rhs)
-
-
-def skew3(v):
-    return [[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]]
 
 
 def ldlt_solve(g: Graph, M, b):

@@ -1,7 +1,8 @@
 """Control laws as data: parameters with defaults, a state with its reset values, the torque
 and the next state, all as sympy expressions.
 
-A law (see :mod:`derive.laws`) only states its own maths.  :func:`wrap_law` adds what every
+A law (one module per law in this package, listed in :mod:`derive.control.registry`) only
+states its own maths.  :func:`wrap_law` adds what every
 controller shares, so that no law can forget it:
 
 * parameters ``dt`` (sample time, s) and ``tau_max`` (per joint, N m, from the robot file);
@@ -85,6 +86,41 @@ class ControlLaw:
         raise KeyError(name)
 
 
+class LawError(ValueError):
+    """A control law that cannot be generated; the message names the law and the field."""
+
+
+def check(law: ControlLaw) -> None:
+    """A law's declarations and maths agree: unique field names, defaults and resets of the
+    declared sizes, one torque per joint, and a next-state value for exactly the state fields."""
+    def fail(message):
+        raise LawError(f"law {law.name!r}: {message}")
+    if not law.name.isidentifier():
+        fail("the name is not an identifier")
+    for kind, fields in (("parameter", law.params), ("state field", law.state)):
+        names = [f.name for f in fields]
+        for duplicate in sorted({n for n in names if names.count(n) > 1}):
+            fail(f"two {kind}s are named {duplicate!r}")
+    for f in law.params:
+        if len(f.default) != f.size:
+            fail(f"parameter {f.name!r} has size {f.size} but {len(f.default)} default values")
+    for f in law.state:
+        if len(f.reset) != f.size:
+            fail(f"state field {f.name!r} has size {f.size} but {len(f.reset)} reset values")
+    if len(law.tau) != law.n:
+        fail(f"the torque has {len(law.tau)} entries for {law.n} joints")
+    declared, updated = [f.name for f in law.state], list(law.next_state)
+    for name in updated:
+        if name not in declared:
+            fail(f"the state update sets {name!r}, which is not a state field")
+    for f in law.state:
+        if f.name not in law.next_state:
+            fail(f"the state update does not set state field {f.name!r}")
+        if len(law.next_state[f.name]) != f.size:
+            fail(f"the state update of {f.name!r} has {len(law.next_state[f.name])} values "
+                 f"for a field of size {f.size}")
+
+
 def clip(x, low, high):
     # evaluate=False: sympy's Min/Max otherwise query assumptions on the whole expression,
     # which takes seconds per call on a controller's terms.
@@ -93,6 +129,7 @@ def clip(x, low, high):
 
 def wrap_law(law: ControlLaw, sym: ControlSymbols, torque_limits, default_dt: float) -> ControlLaw:
     """The law with the shared parameters, saturation and the non-finite fallback."""
+    check(law)
     n = law.n
     common_params = [Field("dt", (), "sample time [s]", (default_dt,)),
                      Field("tau_max", (n,), "actuator torque limits [N m]", tuple(torque_limits))]
@@ -116,4 +153,5 @@ def wrap_law(law: ControlLaw, sym: ControlSymbols, torque_limits, default_dt: fl
     faults = wrapped.state_of("faults")[0]
     wrapped.next_state["faults"] = [sp.Piecewise((faults, finite), (faults + 1, True))]
     wrapped.tau = applied
+    check(wrapped)
     return wrapped

@@ -23,8 +23,7 @@ import math
 
 import numpy as np
 import pinocchio as pin
-
-from derive.robot import Robot
+from talon_robotics.derive.input.robot import Robot
 
 
 def rot_x(t: float) -> np.ndarray:

@@ -1,7 +1,8 @@
 """The fully expanded Lagrangian: a naive TEST ORACLE for M, C and G of small arms (n <= 3).
 
-Deliberately independent of :mod:`derive.dynamics` (no joint frames, no spatial algebra, no
-composite inertias, no recursions): the DH transforms are multiplied out from the base frame
+Deliberately independent of :mod:`derive.mechanics` (no chain of joints, no joint frames, no
+spatial algebra, no composite inertias, no recursions): it reads the DH table itself, and the
+DH transforms are multiplied out from the base frame
 (where the robot's gravity is given; a constant base pose changes neither M, C nor G), every
 velocity is the time derivative of a position or a rotation, and M, C, G are read off the
 energies by differentiation:
@@ -20,13 +21,38 @@ returned as sympy matrices in sin(q_i + offset_i), cos(q_i + offset_i) and dq.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import sympy as sp
 from sympy.polys.constructor import construct_domain
 from sympy.polys.orderings import lex
 from sympy.polys.rings import ring
+from talon_robotics.derive.mechanics.chain import Body, add_point_mass, body_from_com
+from talon_robotics.derive.mechanics.graph import number, sin_cos
 
-from .symbolic import Chain, sin_cos
+
+@dataclass(frozen=True)
+class OracleLink:
+    """One DH row and its link's inertial parameters about the DH frame's origin."""
+    dh: str
+    a: sp.Expr
+    alpha: sp.Expr
+    d: sp.Expr
+    offset: sp.Expr
+    body: Body
+
+
+def oracle_links(robot) -> list[OracleLink]:
+    """The DH table of a robot file with exact numbers; the payload rides on the last link."""
+    links = []
+    for i, j in enumerate(robot.joints):
+        body = body_from_com(number(j.mass), [number(x) for x in j.com],
+                             [[number(x) for x in row] for row in j.inertia])
+        if i == robot.dof - 1 and robot.payload.mass > 0:
+            body = add_point_mass(body, number(robot.payload.mass), [number(x) for x in robot.payload.com])
+        links.append(OracleLink(robot.dh, number(j.a), number(j.alpha), number(j.d), number(j.offset), body))
+    return links
 
 
 def dh_transform(dh: str, link, s, c, sa, ca) -> sp.Matrix:
@@ -46,15 +72,15 @@ def com_and_inertia(body):
     return m, com, I_origin - m * ((com.T * com)[0] * sp.eye(3) - com * com.T)  # parallel axis
 
 
-def expanded_lagrangian(chain: Chain, q, dq) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
+def expanded_lagrangian(links, gravity, q, dq) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
     """(M, C, G) as sympy matrices from the expanded energies: the naive oracle (slow, n <= 3)."""
-    n = chain.dof
+    n = len(links)
     s, c = sp.symbols(f"s:{n}", real=True), sp.symbols(f"c:{n}", real=True)
     values = {}                      # (sine, cosine) generator pairs -> what they stand for
-    for i, (link, qi) in enumerate(zip(chain.links, q)):
+    for i, (link, qi) in enumerate(zip(links, q)):
         values[s[i]], values[c[i]] = sp.sin(qi + link.offset), sp.cos(qi + link.offset)
     twists = []
-    for i, link in enumerate(chain.links):
+    for i, link in enumerate(links):
         # A float sine and cosine satisfy sa^2 + ca^2 = 1 only to round-off, and then
         # nothing cancels: such a twist is a generator pair too.
         sa, ca = sin_cos(link.alpha)
@@ -63,9 +89,9 @@ def expanded_lagrangian(chain: Chain, q, dq) -> tuple[sp.Matrix, sp.Matrix, sp.M
             values.update(zip(names, (sa, ca)))
             sa, ca = names
         twists.append((sa, ca))
-    bodies = [com_and_inertia(link.body) for link in chain.links]
-    gravity = sp.Matrix(chain.gravity)
-    constants = [*gravity, *(x for link in chain.links for x in (link.a, link.d)),
+    bodies = [com_and_inertia(link.body) for link in links]
+    gravity = sp.Matrix([number(x) for x in gravity])
+    constants = [*gravity, *(x for link in links for x in (link.a, link.d)),
                  *(x for m, com, I in bodies for x in (m, *com, *I))]
     P, *_ = ring(list(values) + list(dq), construct_domain(constants, field=True)[0], lex)
     pairs = list(values)
@@ -91,7 +117,7 @@ def expanded_lagrangian(chain: Chain, q, dq) -> tuple[sp.Matrix, sp.Matrix, sp.M
 
     frame, kinetic, potential = matrix(sp.eye(4)), P(0), P(0)
     for i, (m, com, I_com) in enumerate(bodies):
-        A = dh_transform(chain.dh, chain.links[i], s[i], c[i], *twists[i])
+        A = dh_transform(links[i].dh, links[i], s[i], c[i], *twists[i])
         frame = each(reduce, frame @ matrix(A))                 # ^0T_i
         R, p_com = frame[:3, :3], frame[:3, 3] + frame[:3, :3] @ matrix(com)[:, 0]
         v = each(d_dt, p_com)                                    # v = (dp/dq) dq

@@ -6,7 +6,7 @@ from __future__ import annotations
 import casadi as ca
 import sympy as sp
 
-from .spec import Program
+from ..program import Program
 
 _UNARY = {sp.sin: ca.sin, sp.cos: ca.cos, sp.tan: ca.tan, sp.asin: ca.asin, sp.acos: ca.acos,
           sp.atan: ca.atan, sp.exp: ca.exp, sp.log: ca.log, sp.tanh: ca.tanh, sp.sign: ca.sign,
@@ -133,3 +133,9 @@ def load(path) -> dict[str, ca.Function]:
         deserializer = ca.StringDeserializer(handle.read())
     name = deserializer.unpack()
     return {f.name()[len(name) + 1:]: f for f in deserializer.unpack()}
+
+
+def render(module) -> dict[str, str]:
+    """The CasADi file of a model module (<name>_model.casadi); controllers have none."""
+    functions = model_functions(module.robot, list(module.programs))
+    return {f"{module.base}.casadi": serialize(module.robot, functions)}

@@ -6,11 +6,13 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from runtime.models import RobotFiles
+from talon_robotics.runtime.models import RobotFiles
 
 PYTHON = '''\
 import math
 import numpy as np
+
+LAWS = {"pd": {"label": "PD (stand-in)", "title": "PD stand-in (tests)", "in_paper": False}}
 
 
 def pd_init():

@@ -1,20 +1,17 @@
 """Symbolic building blocks: an expression graph with named intermediates, 3-vector algebra,
-and the robot's parameters as sympy values.
+and numbers as exact sympy values.
 
 Derivations stay compact because every non-trivial entry of every vector or matrix is bound
 to a fresh symbol as soon as it is computed (common subexpressions are shared by
 construction, as in SymPyBotics).  The expressions of a derivation therefore never grow: they
-are short sums of products of earlier symbols.  :mod:`derive.spec` later keeps what a
+are short sums of products of earlier symbols.  :mod:`derive.codegen.program` later keeps what a
 function needs and runs one CSE over it.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import sympy as sp
-
-from .robot import Robot
 
 
 class Graph:
@@ -140,76 +137,3 @@ def _snap(x: float) -> sp.Expr:
         if abs(x - exact) < 1e-12:
             return sp.Integer(int(exact))
     return sp.Float(x, 17)
-
-
-@dataclass(frozen=True)
-class Body:
-    """Inertial parameters about the link frame's origin, in link-frame axes (linear in the
-    standard parameters, as the identification regressor will need)."""
-    mass: sp.Expr
-    first_moment: tuple      # h = m c
-    inertia: tuple           # 3x3 about the frame origin: I_c + m (c.c 1 - c c^T)
-
-
-@dataclass(frozen=True)
-class Link:
-    a: sp.Expr
-    alpha: sp.Expr
-    d: sp.Expr
-    offset: sp.Expr
-    body: Body
-    viscous: sp.Expr
-    coulomb: sp.Expr
-
-
-@dataclass(frozen=True)
-class Chain:
-    """The robot as sympy values: numbers by default, symbols where a caller wants them."""
-    name: str
-    dh: str
-    gravity: tuple
-    links: tuple
-    base_rotation: tuple     # 3x3, world <- base
-    base_position: tuple
-
-    @property
-    def dof(self) -> int:
-        return len(self.links)
-
-
-def body_from_com(mass, com, inertia_about_com) -> Body:
-    m, c = mass, list(com)
-    cc = dot(c, c)
-    inertia = [[inertia_about_com[i][j] + m * ((cc if i == j else 0) - c[i] * c[j])
-                for j in range(3)] for i in range(3)]
-    return Body(m, tuple(m * x for x in c), tuple(tuple(r) for r in inertia))
-
-
-def add_point_mass(body: Body, mass, position) -> Body:
-    point = body_from_com(mass, position, [[0] * 3 for _ in range(3)])
-    return Body(body.mass + point.mass,
-                tuple(add(body.first_moment, point.first_moment)),
-                tuple(tuple(r) for r in matadd(body.inertia, point.inertia)))
-
-
-def rpy_matrix(rpy) -> list:
-    """R = Rz(psi) Ry(theta) Rx(phi), eq. (4)."""
-    (sr, cr), (sp_, cp), (sy, cy) = (sin_cos(x) for x in rpy)
-    return [[cy * cp, cy * sp_ * sr - sy * cr, cy * sp_ * cr + sy * sr],
-            [sy * cp, sy * sp_ * sr + cy * cr, sy * sp_ * cr - cy * sr],
-            [-sp_, cp * sr, cp * cr]]
-
-
-def chain_from_robot(robot: Robot) -> Chain:
-    links = []
-    for i, j in enumerate(robot.joints):
-        body = body_from_com(number(j.mass), [number(x) for x in j.com],
-                             [[number(x) for x in row] for row in j.inertia])
-        if i == robot.dof - 1 and robot.payload.mass > 0:
-            body = add_point_mass(body, number(robot.payload.mass),
-                                  [number(x) for x in robot.payload.com])
-        links.append(Link(number(j.a), number(j.alpha), number(j.d), number(j.offset), body,
-                          number(j.friction.viscous), number(j.friction.coulomb)))
-    return Chain(robot.name, robot.dh, tuple(number(g) for g in robot.gravity), tuple(links),
-                 tuple(tuple(r) for r in rpy_matrix(robot.base.rpy)),
-                 tuple(number(x) for x in robot.base.position))

@@ -3,18 +3,17 @@ the generated C into a shared library and call it through ctypes."""
 from __future__ import annotations
 
 import ctypes
-import importlib.util
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from talon_robotics.derive.codegen.render import write_files
+from talon_robotics.derive.input.robot import EMBEDDED_ROBOTS, Robot, load_robot
+from talon_robotics.derive.pipeline import Result, run
+from talon_robotics.runtime.models import import_by_path
 
-from derive.codegen import write_files
-from derive.pipeline import Result, run
-from derive.robot import EMBEDDED_ROBOTS, Robot, load_robot
-
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 TEST_ROBOTS = sorted((ROOT / "tests" / "robots").glob("*.yaml"))
 ALL_ROBOT_FILES = list(EMBEDDED_ROBOTS) + TEST_ROBOTS
 
@@ -50,13 +49,6 @@ def generate(robot: Robot, folder: Path) -> Generated:
 
 def generate_file(path: Path, folder: Path) -> Generated:
     return generate(load_robot(path), folder)
-
-
-def import_by_path(path: Path, module_name: str):
-    spec = importlib.util.spec_from_file_location(module_name, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def compile_shared(sources: list[Path], output: Path, flags=(), cc: str = "gcc") -> Path:

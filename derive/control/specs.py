@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .control import ControlLaw, ControlSymbols, field_symbols
-from .spec import Argument, FunctionSpec
+from ..codegen.program import Argument, FunctionSpec
+from .law import ControlLaw, ControlSymbols, field_symbols
 
 
 def _struct(prefix: str, kind: str, type_name: str, doc: str, fields, values=None) -> Argument:

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
-from .symbolic import Graph
+from ..mechanics.graph import Graph
 
 
 @dataclass(frozen=True)
@@ -46,12 +46,51 @@ class Argument:
         return [(f, k) for f in self.fields for k in range(f.size)]
 
 
+class SpecError(ValueError):
+    """A function spec that cannot be generated; the message names the function."""
+
+
 @dataclass(frozen=True)
 class FunctionSpec:
+    """A generated function; checked when built, so that a wrong spec fails at derivation
+    with the function's name, never later in a compiler or at call time."""
     name: str
     doc: str
     inputs: tuple[Argument, ...]
     outputs: tuple[Argument, ...]
+
+    def __post_init__(self):
+        def fail(message):
+            raise SpecError(f"function {self.name!r}: {message}")
+        if not self.name.isidentifier():
+            fail("the name is not an identifier")
+        for kind, args in (("input", self.inputs), ("output", self.outputs)):
+            names = [a.name for a in args]
+            for duplicate in sorted({n for n in names if names.count(n) > 1}):
+                fail(f"two {kind}s are named {duplicate!r}")
+            for arg in args:
+                _check_argument(arg, kind, fail)
+        symbols = [s for a in self.inputs for s in a.symbols]
+        for duplicate in sorted({s.name for s in symbols if symbols.count(s) > 1}):
+            fail(f"input symbol {duplicate} appears twice")
+
+
+def _check_argument(arg: Argument, kind: str, fail) -> None:
+    where = f"{kind} {arg.name!r}"
+    if not arg.name.isidentifier():
+        fail(f"{where}: the name is not an identifier")
+    if arg.fields:
+        names = [f.name for f in arg.fields]
+        for duplicate in sorted({n for n in names if names.count(n) > 1}):
+            fail(f"{where}: two fields are named {duplicate!r}")
+        for f in arg.fields:
+            _check_argument(f, f"{kind} {arg.name!r} field", fail)
+    values = arg.symbols if kind.startswith("input") else arg.expressions
+    what = "symbols" if kind.startswith("input") else "expressions"
+    if arg.fields and not values:
+        return
+    if len(values) != arg.size:
+        fail(f"{where} has shape {arg.shape or '()'} (size {arg.size}) but {len(values)} {what}")
 
 
 @dataclass
@@ -86,6 +125,7 @@ def lower(spec: FunctionSpec, graph: Graph) -> Program:
             rename[old] = sp.Symbol(f"t{len(temporaries)}", real=True)
             temporaries.append((rename[old], expr))
     flat_outputs = [sp.sympify(e).xreplace(rename) for e in flat_outputs]
+    _check_inputs_cover(spec, temporaries, flat_outputs)
     outputs, start = [], 0
     for out in spec.outputs:
         outputs.append(flat_outputs[start:start + out.size])
@@ -93,6 +133,24 @@ def lower(spec: FunctionSpec, graph: Graph) -> Program:
     program = Program(spec, temporaries, outputs)
     program.ops = count_ops(program.expressions())
     return program
+
+
+def _check_inputs_cover(spec: FunctionSpec, temporaries, outputs) -> None:
+    """Every symbol the function reads must be one of its inputs (or a temporary)."""
+    known = {s for a in spec.inputs for s in a.symbols} | {t for t, _ in temporaries}
+    start = 0
+    for arg in spec.outputs:
+        for expr in outputs[start:start + arg.size]:
+            for symbol in _symbols_in(expr):
+                if symbol not in known:
+                    raise SpecError(f"function {spec.name!r}: output {arg.name!r} uses {symbol}, "
+                                    "which is not an input")
+        start += arg.size
+    for t, expr in temporaries:
+        for symbol in _symbols_in(expr):
+            if symbol not in known:
+                raise SpecError(f"function {spec.name!r}: an intermediate uses {symbol}, "
+                                "which is not an input")
 
 
 def _needed_definitions(graph: Graph, roots) -> dict:

@@ -1,0 +1,1 @@
+"""The C backend (printer, context; templates in templates/c/)."""

@@ -1,0 +1,98 @@
+"""The C backend: C99 for microcontrollers, one source for float and double, caller-owned
+outputs, no dynamic memory and no globals.  Builds the context of templates/c/."""
+from __future__ import annotations
+
+import sympy as sp
+from sympy.logic.boolalg import Boolean
+
+from ..module import Module, describe, free_names, uses, wrap
+from ..program import Program
+from .printer import CPrinter
+
+TEMPLATES = (("c/header.jinja", ".h", "C header"), ("c/source.jinja", ".c", "C source"))
+
+
+def _unravel(k: int, shape) -> list[int]:
+    index = []
+    for dim in reversed(shape):
+        index.append(k % dim)
+        k //= dim
+    return index[::-1]
+
+
+def c_access(arg, field, k) -> str:
+    if field is None:
+        return arg.name if arg.shape == () else f"{arg.name}[{k}]"
+    return f"{arg.name}->{field.name}" + "".join(f"[{i}]" for i in _unravel(k, field.shape))
+
+
+def c_declaration(real: str, arg, in_place: bool, is_input: bool) -> str:
+    if arg.fields:
+        return f"{'' if in_place or not is_input else 'const '}{arg.struct} *{arg.name}"
+    if arg.shape == ():
+        return f"{real} {arg.name}"
+    return f"{'const ' if is_input and not in_place else ''}{real} *{arg.name}"
+
+
+def function_context(name: str, program: Program, c: CPrinter) -> dict:
+    spec = program.spec
+    used = free_names(program)
+    real = f"{name}_real"
+    output_names = {a.name for a in spec.outputs}
+    input_names = {a.name for a in spec.inputs}
+    unpack = [{"symbol": s.name, "access": c_access(arg, f, k)}
+              for arg in spec.inputs
+              for (f, k), s in zip(arg.elements(), arg.symbols)
+              if s.name in used and c_access(arg, f, k) != s.name]   # a scalar needs no copy
+    used_inputs = {arg.name for arg in spec.inputs if any(s.name in used for s in arg.symbols)}
+    assignments = []
+    for arg, exprs in zip(spec.outputs, program.outputs):
+        for (f, k), e in zip(arg.elements(), exprs):
+            assignments.append({"access": c_access(arg, f, k), "c": c.doprint(sp.sympify(e))})
+    params = [c_declaration(real, a, a.name in output_names, True) for a in spec.inputs]
+    params += [c_declaration(real, a, False, False) for a in spec.outputs if a.name not in input_names]
+    return {
+        "symbol": f"{name}_{spec.name}",
+        "doc_lines": wrap(spec.doc),
+        "inputs": [describe(a) for a in spec.inputs],
+        "outputs": [describe(a) for a in spec.outputs],
+        "c_parameters": ", ".join(params) or "void",
+        "unused_inputs": [a.name for a in spec.inputs if a.name not in used_inputs
+                          and a.name not in output_names],
+        "unpack": unpack,
+        "temporaries": [{"symbol": s.name, "c_type": "int" if isinstance(e, Boolean) else real,
+                         "c": c.doprint(e)} for s, e in program.temporaries],
+        "assignments": assignments,
+    }
+
+
+def struct_definitions(name: str, programs) -> list[dict]:
+    """C structs of the struct arguments, once each, in first-use order."""
+    seen, structs = set(), []
+    for program in programs:
+        for arg in program.spec.inputs + program.spec.outputs:
+            if arg.fields and arg.struct not in seen:
+                seen.add(arg.struct)
+                structs.append({"type": arg.struct, "doc": arg.doc, "fields": [
+                    {"declaration": f"{name}_real {f.name}" + "".join(f"[{d}]" for d in f.shape),
+                     "doc": f.doc} for f in arg.fields]})
+    return structs
+
+
+def context(module: Module) -> dict:
+    name, programs = module.robot, module.programs
+    c = CPrinter(name)
+    functions = [function_context(name, p, c) for p in programs]
+    NAME = name.upper()
+    sizes = [{"macro": f"{NAME}_{p.spec.name.upper()}_{a.name.upper()}_SIZE", "value": a.size}
+             for p in programs for a in p.spec.outputs if not a.fields and a.shape != ()]
+    code = "\n".join(t["c"] for f in functions for t in f["temporaries"]) + "\n".join(
+        a["c"] for f in functions for a in f["assignments"])
+    # only the libm macros the code uses: unused macros are warnings for some firmware builds
+    math_functions = [(m, m.lower()) for m in sorted(set(CPrinter.FUNCTIONS.values()) | {"POW", "FMIN", "FMAX"})
+                      if f"{NAME}_{m}(" in code]
+    return {"name": name, "NAME": NAME, "dof": module.dof, "functions": functions, "sizes": sizes,
+            "structs": struct_definitions(name, programs), "extra_header": "",
+            "guard": f"{module.base.upper()}_H", "header": f"{module.base}.h",
+            "module_doc": module.doc, "uses_sign": uses(programs, sp.sign),
+            "math_functions": math_functions}

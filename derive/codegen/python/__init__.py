@@ -1,0 +1,1 @@
+"""The Python backend (printer, context; templates in templates/python/)."""

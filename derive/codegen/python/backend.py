@@ -1,0 +1,84 @@
+"""The Python backend: plain `math` on floats, numpy arrays out, no sympy or CasADi import.
+Builds the context of templates/python/."""
+from __future__ import annotations
+
+import sympy as sp
+
+from ..module import Module, describe, free_names, has_state, wrap
+from ..program import Program
+from .printer import PythonPrinter
+
+TEMPLATES = (("python/source.jinja", ".py", "Python module"),)
+
+
+def _unpack(arg, used: set[str]) -> list[str]:
+    """Lines binding the used input elements to plain Python floats (fast scalar maths)."""
+    lines = []
+    if not arg.fields:
+        names = [s.name if s.name in used else "_" for s in arg.symbols]
+        if arg.shape == ():
+            return [f"{names[0]} = float({arg.name})"] if names[0] != "_" else []
+        if any(n != "_" for n in names):
+            lines.append(f"{', '.join(names)}{',' if len(names) == 1 else ''} = _floats({arg.name!r}, {arg.name}, {arg.size})")
+        return lines
+    for f in arg.fields:
+        names = [s.name if s.name in used else "_" for s in f.symbols]
+        if all(n == "_" for n in names):
+            continue
+        value = f'{arg.name}["{f.name}"]'
+        if f.shape == ():
+            lines.append(f"{names[0]} = float({value})")
+        else:
+            lines.append(f"{', '.join(names)}{',' if len(names) == 1 else ''} = _floats({(arg.name + '.' + f.name)!r}, {value}, {f.size})")
+    return lines
+
+
+def _nested(values: list[str], shape) -> str:
+    if len(shape) <= 1:
+        return f"[{', '.join(values)}]"
+    step = len(values) // shape[0]
+    return "[" + ", ".join(_nested(values[i * step:(i + 1) * step], shape[1:]) for i in range(shape[0])) + "]"
+
+
+def _value(arg, printed: list[str]) -> str:
+    if arg.fields:
+        items, start = [], 0
+        for f in arg.fields:
+            chunk = printed[start:start + f.size]
+            start += f.size
+            value = chunk[0] if f.shape == () else f"np.array({_nested(chunk, f.shape)})"
+            items.append(f'"{f.name}": {value}')
+        return "{" + ", ".join(items) + "}"
+    if arg.shape == ():
+        return printed[0]
+    return f"np.array({_nested(printed, arg.shape)})"
+
+
+def function_context(program: Program, py: PythonPrinter) -> dict:
+    spec = program.spec
+    used = free_names(program)
+    outputs = [_value(arg, [py.doprint(sp.sympify(e)) for e in exprs])
+               for arg, exprs in zip(spec.outputs, program.outputs)]
+    return {
+        "name": spec.name,
+        "doc_lines": wrap(spec.doc),
+        "inputs": [describe(a) for a in spec.inputs],
+        "outputs": [describe(a) for a in spec.outputs],
+        "py_parameters": ", ".join(a.name for a in spec.inputs),
+        "py_unpack": [line for a in spec.inputs for line in _unpack(a, used)],
+        "py_return": ", ".join(outputs),
+        "batchable": all(not a.fields and a.shape != () for a in spec.inputs) and bool(spec.inputs),
+        "py_batch_test": " or ".join(f"np.ndim({a.name}) > 1" for a in spec.inputs),
+        "temporaries": [{"symbol": s.name, "py": py.doprint(e)} for s, e in program.temporaries],
+    }
+
+
+def context(module: Module) -> dict:
+    safe_trig = has_state(module.programs)       # controllers: NaN-safe trig for the fallback
+    py = PythonPrinter(safe_trig)
+    functions = [function_context(p, py) for p in module.programs]
+    laws = [{"name": repr(name), "entry": repr({"label": label, "title": title, "in_paper": bool(in_paper)})}
+            for name, label, title, in_paper in module.laws]
+    exports = [repr(name) for name in ["DOF"] + (["LAWS"] if laws else []) + [f["name"] for f in functions]]
+    return {"dof": module.dof, "module_doc": module.doc, "safe_trig": safe_trig,
+            "functions": functions, "laws": laws, "exports": exports}

@@ -1,0 +1,139 @@
+"""BFASMC-NN, the paper's controller (Chen, Ding, Wu, Wu, *Aerospace* 2026, 13(4) 392,
+eqs. (18)-(27)): tanh-NTSM surface, RBF estimate of the lumped disturbance, adaptive reaching
+gain followed by a barrier-function gain.  Every choice the paper leaves open is item 1-11
+of docs/controllers.md."""
+from __future__ import annotations
+
+import sympy as sp
+
+from .law import ControlLaw, ControlSymbols, Field, clip
+from .parts import DT, errors, largest, on, scalar, sig, smallest, vector
+
+#: Largest fraction of eps at which the barrier gain is evaluated (k <= L/BARRIER_MARGIN).
+BARRIER_MARGIN = 1e-3
+#: Clip of |s| inside the exponential of the reaching-phase adaptation.
+EXP_CLIP = 10
+
+
+def declare(n: int, nodes: int) -> ControlLaw:
+    """The law's parameters (Table 2 and docs/controllers.md defaults) and state."""
+    law = ControlLaw(
+        "bfasmc_nn", "BFASMC-NN (Chen et al. 2026)",
+        "s = e + lam |e'|^gam tanh(e'); tau = dM (q_d'' - psi(e') - K_s s) + W^T Phi(x) - k sw(s); "
+        "k = k_hat (k_hat' = delta exp(alpha |s|) |s|) until |s| <= eps/2, then "
+        "L |s|/(eps - |s|); W' = -eta (Phi s^T + sigma_w W), columns projected to ||.|| <= w_max.",
+        n)
+    law.params = [
+        vector("lam", n, 0.05, "surface gain lambda [rad^(1-gam) s^gam]"),
+        vector("gam", n, 1.5, "surface exponent gamma, 1 < gam < 2 [-]"),
+        vector("delta_m", n, 1.0 / 60.0, "nominal diagonal inertia DeltaM [kg m^2]"),
+        scalar("psi_mode", 0, "equivalent term: 0 = sig^(2-gam)(e')/(lam gam) (B), "
+               "1 = regularised exact e'/(lam max(rho, rho_min)) (A) [-]"),
+        scalar("rho_min", 1e-2, "option A: floor of rho(e') [(rad/s)^(gam-1)]"),
+        scalar("psi_max", 200.0, "option A: clip of psi [rad/s^2]"),
+        vector("k_s", n, 0.0, "optional linear reaching term -dM K_s s, 0 = off (not in the paper) [1/s^2]"),
+        vector("delta", n, 1.0, "reaching-phase adaptation rate delta [N m/(rad s)]"),
+        vector("alpha", n, 1.0, "reaching-phase exponential rate alpha [1/rad]"),
+        vector("L", n, 0.1, "barrier-function gain L [N m]"),
+        vector("eps", n, 0.005, "barrier width epsilon: |s| < eps after the switch [rad]"),
+        vector("phi_frac", n, 0.05, "reaching-phase tanh width phi as a fraction of eps [-]"),
+        Field("centres", (nodes,), "RBF centres c_j, the same on every normalised input [-]",
+              tuple(-1.0 + 2.0 * j / (nodes - 1) for j in range(nodes))),
+        scalar("rbf_width", 2.0, "RBF Gaussian width b (the paper's W_i = 2) [-]"),
+        Field("x_scale", (2 * n,), "RBF input scale: x = [e; e'] ./ x_scale [rad, rad/s]",
+              (0.5,) * n + (1.0,) * n),
+        scalar("eta", 20.0, "RBF learning rate eta [N m/(rad s)]"),
+        scalar("sigma_w", 0.0, "sigma-modification of the weight update [rad/(N m)]"),
+        scalar("w_max", 10.0, "projection bound on each weight column's norm, > 0 [N m]"),
+        scalar("learn_after_switch", 0, "0 = the weights learn in both phases (eq. (21)), "
+               "1 = joint i's column learns only after its switch t_bar_i [-]"),
+    ]
+    law.state = [
+        Field("W", (nodes, n), "RBF weights W_hat (node, joint), row-major [N m]", reset=(0,) * (nodes * n)),
+        Field("k_hat", (n,), "reaching-phase adaptive gain, frozen at t_bar [N m]", reset=(0,) * n),
+        Field("phase", (n,), "0 = reaching phase, 1 = barrier phase (latched) [-]", reset=(0,) * n),
+        Field("t_bar", (n,), "time of the switch to the barrier, -1 before it [s]", reset=(-1,) * n),
+        Field("violations", (n,), "samples with |s| >= eps after the switch [-]", reset=(0,) * n),
+        Field("s", (n,), "diagnostic: sliding variable of this sample [rad]", reset=(0,) * n),
+        Field("k", (n,), "diagnostic: switching gain in force this sample [N m]", reset=(0,) * n),
+        Field("gamma_hat", (n,), "diagnostic: NN estimate of the lumped disturbance [N m]",
+              reset=(0,) * n),
+    ]
+    return law
+
+
+def rbf_network(law: ControlLaw, g, e, de, n: int):
+    """Gamma_hat = W^T Phi(x) with x = [e; e'] ./ x_scale: the basis and the estimate."""
+    p = law.param
+    centres, b, x_scale = p("centres"), p("rbf_width")[0], p("x_scale")
+    W = law.state_of("W")
+    x = [g.let(v / scale) for v, scale in zip(e + de, x_scale)]
+    basis = [g.let(sp.exp(-sp.Add(*[(xd - c) ** 2 for xd in x]) / (2 * b ** 2))) for c in centres]
+    gamma_hat = [g.let(sp.Add(*[W[j * n + i] * basis[j] for j in range(len(centres))])) for i in range(n)]
+    return basis, gamma_hat
+
+
+def joint_torque(law: ControlLaw, g, sym: ControlSymbols, i: int, s, de, gamma_hat) -> dict:
+    """Joint i's torque and its gain schedule: the reaching phase (adaptive k_hat, tanh
+    switch) until the first |s| <= eps/2, then the barrier gain (sign switch), latched."""
+    p = law.param
+    lam, gam, dm, ks = p("lam")[i], p("gam")[i], p("delta_m")[i], p("k_s")[i]
+    delta, alpha, L, eps, phi_frac = (p(name)[i] for name in ("delta", "alpha", "L", "eps", "phi_frac"))
+    psi_mode, rho_min, psi_max = p("psi_mode")[0], p("rho_min")[0], p("psi_max")[0]
+    k_hat, phase = law.state_of("k_hat")[i], law.state_of("phase")[i]
+    t_bar, violations = law.state_of("t_bar")[i], law.state_of("violations")[i]
+
+    th = g.let(sp.tanh(de))
+    psi_b = sig(de, 2 - gam) / (lam * gam)
+    rho = gam * sp.Abs(de) ** (gam - 1) * sp.Abs(th) + sp.Abs(de) ** gam * (1 - th ** 2)
+    psi_a = clip(de / (lam * largest(rho, rho_min)), -psi_max, psi_max)
+    psi = g.let(sp.Piecewise((psi_a, on(psi_mode)), (psi_b, True)))
+
+    abs_s = g.let(sp.Abs(s))
+    # the phase after this sample: latched, entered at the first |s| <= eps/2
+    phase_now = g.let(sp.Piecewise((1, sp.Or(on(phase), abs_s <= eps / 2)), (0, True)))
+    barrier = on(phase_now)
+    a = g.let(smallest(abs_s, (1 - BARRIER_MARGIN) * eps))
+    k = g.let(sp.Piecewise((L * a / (eps - a), barrier), (k_hat, True)))
+    sw = g.let(sp.Piecewise((sp.sign(s), barrier), (sp.tanh(s / (phi_frac * eps)), True)))
+    growth = delta * sp.exp(alpha * smallest(abs_s, EXP_CLIP)) * abs_s
+    return {"tau": dm * (sym.ddqr[i] - psi - ks * s) + gamma_hat - k * sw,
+            "k_hat": k_hat + DT * sp.Piecewise((0, barrier), (growth, True)),
+            "phase": phase_now,
+            "t_bar": sp.Piecewise((sym.t, sp.And(sp.Not(on(phase)), barrier)), (t_bar, True)),
+            "violations": violations + sp.Piecewise((1, sp.And(barrier, abs_s >= eps)), (0, True)),
+            "k": k}
+
+
+def weight_update(law: ControlLaw, g, basis, s, phase_next, n: int) -> list:
+    """W <- W + dt (-eta Phi s^T - eta sigma_w W), then each column's norm limited to w_max;
+    with learn_after_switch = 1, joint i's column learns only in its barrier phase."""
+    p = law.param
+    eta, sigma_w, w_max = p("eta")[0], p("sigma_w")[0], p("w_max")[0]
+    learn_after, W, nodes = p("learn_after_switch")[0], law.state_of("W"), len(basis)
+    learning = [g.let(sp.Piecewise((0, sp.And(on(learn_after), sp.Not(on(phase_next[i])))), (1, True)))
+                for i in range(n)]
+    stepped = [g.let(W[j * n + i]
+                     + learning[i] * DT * (-eta * basis[j] * s[i] - eta * sigma_w * W[j * n + i]))
+               for j in range(nodes) for i in range(n)]
+    shrink = []
+    for i in range(n):
+        norm = g.let(sp.sqrt(sp.Add(*[stepped[j * n + i] ** 2 for j in range(nodes)])))
+        shrink.append(g.let(w_max / largest(norm, w_max)))
+    return [stepped[j * n + i] * shrink[i] for j in range(nodes) for i in range(n)]
+
+
+def bfasmc_nn(chain, graph, dyn, sym: ControlSymbols, nodes: int = 20) -> ControlLaw:
+    n = sym.n
+    law = declare(n, nodes)
+    lam, gam = law.param("lam"), law.param("gam")
+    g = graph
+    e, de = errors(sym)
+    s = [g.let(e[i] + lam[i] * sp.Abs(de[i]) ** gam[i] * sp.tanh(de[i])) for i in range(n)]
+    basis, gamma_hat = rbf_network(law, g, e, de, n)
+    joints = [joint_torque(law, g, sym, i, s[i], de[i], gamma_hat[i]) for i in range(n)]
+    law.tau = [j["tau"] for j in joints]
+    law.next_state = {name: [j[name] for j in joints] for name in ("k_hat", "phase", "t_bar", "violations")}
+    law.next_state = {"W": weight_update(law, g, basis, s, law.next_state["phase"], n),
+                      **law.next_state, "s": s, "k": [j["k"] for j in joints], "gamma_hat": gamma_hat}
+    return law

@@ -1,0 +1,43 @@
+"""LADRC, baseline [42] of the paper (Ding & Wu, IJAE 2019): per-joint LESO and a PD law on
+the estimates.  Choices: docs/controllers.md, items 15-18."""
+from __future__ import annotations
+
+import sympy as sp
+
+from .law import ControlLaw, ControlSymbols
+from .parts import DT, eso_correct, eso_fields, eso_predict, on, scalar, vector
+
+
+def ladrc(chain, graph, dyn, sym: ControlSymbols) -> ControlLaw:
+    n = sym.n
+    law = ControlLaw(
+        "ladrc", "LADRC (Ding & Wu 2019, ref. [42])",
+        "u = (kp (q_d - z1) + kd (q_d' - z2) + q_d'' - z3)/b0 (set-point form: -kd z2 instead "
+        "of kd (q_d' - z2)); discrete current-form LESO on y = q.",
+        n)
+    law.params = [
+        vector("wo", n, 300.0, "LESO bandwidth omega_o [rad/s]"),
+        vector("wc", n, 1000.0, "controller bandwidth omega_c [rad/s]"),
+        vector("b0", n, 60.0, "nominal input gain b0 [rad/(s^2 N m)]"),
+        scalar("setpoint_form", 0, "0 = error form kd (q_d' - z2), 1 = set-point form -kd z2 [-]"),
+        scalar("discrete_gains", 1, "1 = discrete-exact kp, kd (poles at exp(-wc dt)), "
+               "0 = kp = wc^2, kd = 2 wc [-]"),
+    ]
+    law.state = eso_fields(sym)
+    p = law.param
+    wc, b0 = p("wc"), p("b0")
+    setpoint, exact = on(p("setpoint_form")[0]), on(p("discrete_gains")[0])
+
+    g = graph
+    z = eso_correct(law, sym, g)
+    tau = []
+    for i in range(n):
+        zc = g.let(sp.exp(-wc[i] * DT))
+        kp = g.let(sp.Piecewise(((1 - zc) ** 2 / DT ** 2, exact), (wc[i] ** 2, True)))
+        kd = g.let(sp.Piecewise(((1 - zc) * (3 + zc) / (2 * DT), exact), (2 * wc[i], True)))
+        velocity = sp.Piecewise((-z[i][1], setpoint), (sym.dqr[i] - z[i][1], True))
+        u0 = kp * (sym.qr[i] - z[i][0]) + kd * velocity + sym.ddqr[i]
+        tau.append((u0 - z[i][2]) / b0[i])
+    law.tau = tau
+    law.next_state = {"z": eso_predict(law, sym, z), "f_hat": [zi[2] for zi in z]}
+    return law

@@ -1,0 +1,83 @@
+"""Pieces the laws share: the sample-time symbol, sig^a, 0/1 flags, gain declarations, the
+tracking errors and the discrete linear extended state observer (docs/controllers.md,
+sections "Conventions" and "LESO")."""
+from __future__ import annotations
+
+import sympy as sp
+
+from .law import ControlLaw, ControlSymbols, Field
+
+#: The wrapper's sample-time symbol (``wrapped.param("dt")[0]``).
+DT = sp.Symbol("p_dt_0", real=True)
+
+
+def sig(x, a):
+    """sig^a(x) = |x|^a sign(x); finite for a >= 0 (0^0 = 1 is multiplied by sign(0) = 0)."""
+    return sp.Abs(x) ** a * sp.sign(x)
+
+
+def smallest(*args):
+    # evaluate=False: sympy would otherwise compare large arguments symbolically (slow)
+    return sp.Min(*args, evaluate=False)
+
+
+def largest(*args):
+    return sp.Max(*args, evaluate=False)
+
+
+def on(flag):
+    """A 0/1 parameter or state flag as a condition."""
+    return flag > sp.Rational(1, 2)
+
+
+def vector(name: str, n: int, value, doc: str) -> Field:
+    return Field(name, (n,), doc, (float(value),) * n)
+
+
+def scalar(name: str, value, doc: str) -> Field:
+    return Field(name, (), doc, (float(value),))
+
+
+def errors(sym: ControlSymbols):
+    """e = q - q_d and e' = dq - dq_d (the paper writes q_r - q; docs/controllers.md)."""
+    e = [q - r for q, r in zip(sym.q, sym.qr)]
+    de = [dq - dr for dq, dr in zip(sym.dq, sym.dqr)]
+    return e, de
+
+
+# ---- linear extended state observer ---------------------------------------------------------
+
+def eso_fields(sym: ControlSymbols) -> list[Field]:
+    n, reset = sym.n, []
+    for i in range(n):
+        reset += [sym.q[i], sym.dq[i], 0]
+    return [Field("z", (n, 3), "LESO estimate per joint, predicted for the next sample: "
+                  "z1 [rad], z2 [rad/s], z3 total disturbance [rad/s^2]", reset=tuple(reset)),
+            Field("f_hat", (n,), "diagnostic: corrected total-disturbance estimate z3 of "
+                  "this sample [rad/s^2]", reset=(0,) * n)]
+
+
+def eso_correct(law: ControlLaw, sym: ControlSymbols, g):
+    """The ESO estimates of this sample: the stored prediction corrected with y = q,
+    gains of the current form with the triple observer pole at exp(-wo dt)."""
+    z, wo = law.state_of("z"), law.param("wo")
+    corrected = []
+    for i in range(sym.n):
+        zp = z[3 * i:3 * i + 3]
+        bz = g.let(sp.exp(-wo[i] * DT))
+        gains = (1 - bz ** 3, 3 * (1 - bz) ** 2 * (1 + bz) / (2 * DT), (1 - bz) ** 3 / DT ** 2)
+        innovation = g.let(sym.q[i] - zp[0])
+        corrected.append([g.let(zp[k] + gains[k] * innovation) for k in range(3)])
+    return corrected
+
+
+def eso_predict(law: ControlLaw, sym: ControlSymbols, corrected) -> list:
+    """Prior of the next sample: ZOH double integrator driven by the saturated torque.
+    (Not bound in the graph: the wrapper substitutes sym.tau_sat in these expressions.)"""
+    b0, out = law.param("b0"), []
+    for i, (z1, z2, z3) in enumerate(corrected):
+        u = sym.tau_sat[i]
+        out += [z1 + DT * z2 + DT ** 2 / 2 * z3 + b0[i] * DT ** 2 / 2 * u,
+                z2 + DT * z3 + b0[i] * DT * u,
+                z3]
+    return out

@@ -1,0 +1,1 @@
+"""Input stage: robot files (YAML) validated into a typed :class:`.robot.Robot`."""
