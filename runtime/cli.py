@@ -48,6 +48,7 @@ def positive(kind):
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="simulate", description="Closed-loop simulation of the paper's "
                                 "Case A and Case B (and a robustness study) with metrics, figures and a report.")
+    p.add_argument("--version", action="version", version=f"simulate {sys.modules[__package__].__version__}")
     p.add_argument("study", choices=["case-a", "case-b", "robustness"])
     p.add_argument("--controller", default="all",
                    help="a comma-separated list of the controllers generated for the robot (its "
