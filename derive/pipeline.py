@@ -8,8 +8,8 @@ from dataclasses import dataclass, field
 from .codegen.module import Module
 from .codegen.program import Program, lower
 from .codegen.render import render_module
-from .control import registry
-from .control.law import ControlSymbols, wrap_law
+from .control import gains, registry
+from .control.law import ControlSymbols, with_defaults, wrap_law
 from .control.specs import control_specs
 from .input.robot import Robot
 from .mechanics.chain import chain_from_robot
@@ -31,6 +31,20 @@ class Result:
     files: dict[str, str | bytes]
     seconds: dict[str, float] = field(default_factory=dict)
     control_programs: list[Program] = field(default_factory=list)
+    gain_sets: dict = field(default_factory=dict)           # GAIN_SETS of the control module
+    input_gain_range: dict = field(default_factory=dict)    # INPUT_GAIN_RANGE
+    warnings: list[str] = field(default_factory=list)       # one line each, without "derive: "
+
+
+@dataclass
+class Derived:
+    programs: list[Program]
+    control_programs: list[Program]
+    timings: dict[str, float]
+    laws: list[tuple]                       # (name, label, title, in_paper) per law
+    gain_sets: dict = field(default_factory=dict)
+    input_gain_range: dict = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
 
 
 def _lower_all(specs, graph, progress, timings) -> list[Program]:
@@ -45,42 +59,61 @@ def _lower_all(specs, graph, progress, timings) -> list[Program]:
 
 def derive_model(robot: Robot, progress=lambda message: None) -> tuple[list[Program], dict]:
     """Derive and lower every model function; returns the programs and the timings."""
-    programs, _, timings, _ = derive_all(robot, progress, controllers=False)
-    return programs, timings
+    derived = derive_all(robot, progress, controllers=())
+    return derived.programs, derived.timings
 
 
-def derive_all(robot: Robot, progress=lambda message: None, controllers: bool = True):
-    """Model and controller programs, derived on one graph so they share intermediates, and
-    the laws as (name, label, title, in_paper)."""
+def torque_limits(robot: Robot) -> list[float]:
+    return [j.limits.torque if math.isfinite(j.limits.torque) else UNLIMITED_TORQUE for j in robot.joints]
+
+
+def derive_all(robot: Robot, progress=lambda message: None, controllers=None) -> Derived:
+    """Model and controller programs, derived on one graph so they share intermediates.
+    controllers: law names (registry order is kept), None for every registered law."""
     timings = {}
     start = time.perf_counter()
     chain = chain_from_robot(robot)
     graph = Graph()
     specs = model_specs(chain, graph)
-    control, laws = [], []
-    if controllers:
-        sym = ControlSymbols(robot.dof)
+    entries = registry.laws() if controllers is None else [registry.get(name) for name in controllers]
+    wrapped, sym, limits = [], ControlSymbols(robot.dof), torque_limits(robot)
+    if entries:
         dynamics = Dynamics(graph, chain, sym.q)
-        limits = [j.limits.torque if math.isfinite(j.limits.torque) else UNLIMITED_TORQUE
-                  for j in robot.joints]
-        for entry in registry.laws():
-            law = wrap_law(entry.build(chain, graph, dynamics, sym), sym, limits, DEFAULT_SAMPLE_TIME)
-            control += control_specs(robot.name, law, sym)
-            laws.append((entry.name, entry.label, law.title, entry.in_paper))
+        wrapped = [(entry, wrap_law(entry.build(chain, graph, dynamics, sym), sym, limits, DEFAULT_SAMPLE_TIME))
+                   for entry in entries]
     timings["derive"] = time.perf_counter() - start
     programs = _lower_all(specs, graph, progress, timings)
-    control_programs = _lower_all(control, graph, progress, timings)
+    derived = Derived(programs, [], timings, [])
+    if wrapped:
+        progress("robot-aware default gains")
+        t = time.perf_counter()
+        by_name = {p.spec.name: p for p in programs}
+        ranges = gains.robot_ranges(robot, by_name["mass_matrix"], by_name["gravity_torque"])
+        design = gains.design(ranges, limits, DEFAULT_SAMPLE_TIME)
+        derived.gain_sets = gains.gain_sets([law for _, law in wrapped], design)
+        derived.input_gain_range = gains.input_gain_range(ranges)
+        derived.warnings = gains.input_gain_warnings(robot.name, derived.gain_sets, ranges)
+        timings["gains"] = time.perf_counter() - t
+        control = []
+        for entry, law in wrapped:   # X_init returns the robot set
+            control += control_specs(robot.name, with_defaults(law, derived.gain_sets["robot"][law.name]), sym)
+            derived.laws.append((entry.name, entry.label, law.title, entry.in_paper))
+        derived.control_programs = _lower_all(control, graph, progress, timings)
     timings["total"] = time.perf_counter() - start
-    return programs, control_programs, timings, laws
+    return derived
 
 
-def run(robot: Robot, progress=lambda message: None) -> Result:
-    programs, control_programs, timings, laws = derive_all(robot, progress)
+def run(robot: Robot, progress=lambda message: None, controllers=None) -> Result:
+    """controllers: law names to generate (None: every registered law)."""
+    d = derive_all(robot, progress, controllers)
     progress("writing code")
-    modules = (Module(robot.name, "model", f"dynamics and kinematics of {robot.name}", tuple(programs), robot.dof),
-               Module(robot.name, "control", f"controllers of {robot.name}", tuple(control_programs), robot.dof,
-                      tuple(laws)))
+    constants = (("GAIN_SETS", d.gain_sets), ("INPUT_GAIN_RANGE", d.input_gain_range)) if d.laws else ()
+    modules = [Module(robot.name, "model", f"dynamics and kinematics of {robot.name}", tuple(d.programs), robot.dof)]
+    if d.laws:
+        modules.append(Module(robot.name, "control", f"controllers of {robot.name}", tuple(d.control_programs),
+                              robot.dof, tuple(d.laws), constants))
     files = {}
     for module in modules:
         files.update(render_module(module, robot.source, robot.source_sha256))
-    return Result(robot, programs, files, timings, control_programs)
+    return Result(robot, d.programs, files, d.timings, d.control_programs, d.gain_sets,
+                  d.input_gain_range, d.warnings)

@@ -18,6 +18,7 @@ class Module:
     programs: tuple[Program, ...]
     dof: int
     laws: tuple = ()             # control modules: (name, label, title, in_paper) per law
+    constants: tuple = ()        # (name, value): plain data (dicts, lists, floats) for the Python module
 
     @property
     def base(self) -> str:

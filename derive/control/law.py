@@ -14,7 +14,7 @@ controller shares, so that no law can forget it:
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import sympy as sp
 from sympy.logic.boolalg import BooleanFunction
@@ -119,6 +119,22 @@ def check(law: ControlLaw) -> None:
         if len(law.next_state[f.name]) != f.size:
             fail(f"the state update of {f.name!r} has {len(law.next_state[f.name])} values "
                  f"for a field of size {f.size}")
+
+
+def with_defaults(law: ControlLaw, values: dict) -> ControlLaw:
+    """The law with new parameter defaults (field name -> a float, or values flattened
+    row-major); the maths is unchanged."""
+    params = []
+    for f in law.params:
+        if f.name in values:
+            value = values[f.name]
+            flat = tuple(float(x) for x in (value if isinstance(value, (list, tuple)) else [value]))
+            if len(flat) != f.size:
+                raise LawError(f"law {law.name!r}: default of {f.name!r} has {len(flat)} values "
+                               f"for a field of size {f.size}")
+            f = replace(f, default=flat)
+        params.append(f)
+    return replace(law, params=params)
 
 
 def clip(x, low, high):

@@ -15,6 +15,7 @@ from .computed_torque import computed_torque
 from .fntsmc_leso import fntsmc_leso
 from .ladrc import ladrc
 from .law import ControlLaw, LawError
+from .pd_gravity import pd_gravity
 
 
 @dataclass(frozen=True)
@@ -56,5 +57,6 @@ def get(name: str) -> LawEntry:
 for _entry in (LawEntry("bfasmc_nn", "BFASMC-NN", bfasmc_nn, in_paper=True),
                LawEntry("fntsmc_leso", "FNTSMC-LESO", fntsmc_leso, in_paper=True),
                LawEntry("ladrc", "LADRC", ladrc, in_paper=True),
-               LawEntry("computed_torque", "computed torque (not in the paper)", computed_torque)):
+               LawEntry("computed_torque", "computed torque (not in the paper)", computed_torque),
+               LawEntry("pd_gravity", "PD + gravity", pd_gravity)):
     register(_entry)

@@ -73,12 +73,25 @@ def function_context(program: Program, py: PythonPrinter) -> dict:
     }
 
 
+def _literal(value, indent: int = 0) -> str:
+    """A dict of plain data as Python source: one key per line down to the leaves (lists and
+    numbers, one line each), in insertion order, so that the files stay diff-friendly."""
+    if not isinstance(value, dict) or not value:
+        return repr(value)
+    pad = " " * (indent + 4)
+    items = [f"{pad}{key!r}: {_literal(item, indent + 4)}," for key, item in value.items()]
+    return "{\n" + "\n".join(items) + "\n" + " " * indent + "}"
+
+
 def context(module: Module) -> dict:
     safe_trig = has_state(module.programs)       # controllers: NaN-safe trig for the fallback
     py = PythonPrinter(safe_trig)
     functions = [function_context(p, py) for p in module.programs]
     laws = [{"name": repr(name), "entry": repr({"label": label, "title": title, "in_paper": bool(in_paper)})}
             for name, label, title, in_paper in module.laws]
-    exports = [repr(name) for name in ["DOF"] + (["LAWS"] if laws else []) + [f["name"] for f in functions]]
+    constants = [{"name": name, "value": _literal(value)}
+                 for name, value in module.constants]
+    exports = [repr(name) for name in ["DOF"] + (["LAWS"] if laws else []) + [c["name"] for c in constants]
+               + [f["name"] for f in functions]]
     return {"dof": module.dof, "module_doc": module.doc, "safe_trig": safe_trig,
-            "functions": functions, "laws": laws, "exports": exports}
+            "functions": functions, "laws": laws, "constants": constants, "exports": exports}
