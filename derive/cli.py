@@ -7,6 +7,8 @@ from pathlib import Path
 
 from . import __version__
 from .codegen.render import write_files
+from .control import registry
+from .control.law import LawError
 from .input.robot import EMBEDDED_ROBOTS, RobotFileError, load_robot
 from .pipeline import run
 
@@ -20,8 +22,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("robots", nargs="*", type=Path, metavar="ROBOT.yaml",
                    help=f"robot files (YAML). Default: the embedded paper arm ({embedded})")
     p.add_argument("--out", type=Path, default=None,
-                   help="output folder, for a single robot (default: generated/<name>/ under "
-                        "the current folder)")
+                   help="output folder: for one robot the folder itself, for several DIR/<name>/ "
+                        "(default: generated/<name>/ under the current folder)")
+    p.add_argument("--controllers", default=None, metavar="NAME,NAME",
+                   help="comma-separated controllers to generate (default: all: "
+                        f"{', '.join(e.name for e in registry.laws())})")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     p.add_argument("--version", action="version", version=f"derive {__version__}")
     return p
@@ -31,32 +36,55 @@ def main(argv: list[str] | None = None) -> int:
     cli = parser()
     args = cli.parse_args(argv)
     paths = args.robots or list(EMBEDDED_ROBOTS)
-    if args.out and len(paths) > 1:
-        cli.error("--out needs exactly one robot file")
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a, flush=True))
-    try:   # every file is validated before anything is written
+    warn = (lambda line: None) if args.quiet else (lambda line: print(f"derive: warning: {line}",
+                                                                      file=sys.stderr, flush=True))
+    try:   # every file and name is validated before anything is written
+        controllers = selected_controllers(args.controllers)
         robots = [load_robot(path) for path in paths]
-    except RobotFileError as error:
+    except (RobotFileError, LawError) as error:
         print(f"derive: error: {error}", file=sys.stderr)
         return 2
     for path, robot in zip(paths, robots):
-        out_dir = args.out or Path("generated") / robot.name
+        out_dir = (args.out if len(paths) == 1 else args.out / robot.name) if args.out \
+            else Path("generated") / robot.name
         try:
-            derive_one(path, robot, out_dir, say)
+            derive_one(path, robot, out_dir, say, warn, controllers)
         except OSError as error:
             print(f"derive: error: cannot write {out_dir}: {error.strerror or error}", file=sys.stderr)
             return 1
     return 0
 
 
-def derive_one(path: Path, robot, out_dir: Path, say) -> None:
+def selected_controllers(text: str | None) -> list[str] | None:
+    """--controllers: the names in registry order, None for all; an unknown name raises
+    LawError naming the closest known one."""
+    if text is None:
+        return None
+    names = [name.strip() for name in text.split(",") if name.strip()]
+    if not names:
+        raise LawError("--controllers: no controller named (known: "
+                       f"{', '.join(e.name for e in registry.laws())})")
+    for name in names:
+        try:
+            registry.get(name)
+        except LawError as error:
+            raise LawError(f"--controllers: {error}") from None
+    return [e.name for e in registry.laws() if e.name in names]
+
+
+def derive_one(path: Path, robot, out_dir: Path, say, warn=lambda line: None, controllers=None) -> None:
     say(f"derive: {robot.name} ({robot.dof} joints, {robot.dh} DH) from {path}")
-    result = run(robot, progress=lambda message: say(f"  ... {message}"))
+    result = run(robot, progress=lambda message: say(f"  ... {message}"), controllers=controllers)
+    for line in result.warnings:
+        warn(line)
     write_files(result.files, out_dir)
     for program in result.programs + result.control_programs:
         ops = program.ops
         say(f"  {program.spec.name:<24} {ops['total']:>6} ops  ({ops['mul']} mul, {ops['add']} add, "
             f"{ops['div']} div, {ops['trig']} trig, {ops['sqrt'] + ops['other']} other)")
+    if "gains" in result.seconds:
+        say(f"  default gains from the robot in {result.seconds['gains']:.2f} s")
     say(f"  derived in {result.seconds['total']:.2f} s; wrote {len(result.files)} files to {out_dir}")
 
 
