@@ -20,7 +20,9 @@ import os
 import sys
 from dataclasses import replace
 
-from talon_robotics.runtime import models, scenarios
+from talon_robotics.runtime import models, studies
+from talon_robotics.runtime.plan import resolve
+from talon_robotics.runtime.study import load, with_changes
 from talon_robotics.runtime.simulate import Settings, execute, prepare
 
 ANCHORS = {"hand-written C loop (floor)": 3.4e-3, "CasADi mapaccum C": 4.4e-3,
@@ -45,7 +47,8 @@ def main(argv=None) -> int:
     p.add_argument("--skip-solve-ivp", action="store_true")
     p.add_argument("--repeat", type=int, default=5, help="C runs per setting (best is shown)")
     args = p.parse_args(argv)
-    scenario = scenarios.case_a(DURATION)
+    study = with_changes(load(studies.find("case-a")), duration=DURATION, dt=DT, gains=("paper",))
+    scenario = resolve(study).scenarios[0]
     laws = args.controllers.split(",")
     steps = int(round(DURATION / DT))
     print(f"Case A, {DURATION:g} s at {1 / DT:g} Hz control = {steps} periods; times in seconds "

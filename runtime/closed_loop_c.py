@@ -2,9 +2,11 @@
 and of the plant into a shared library (gcc -O2, cached by content hash), called once per
 run through ctypes.  The whole loop runs in C; Python only prepares the input arrays.
 
-The parameter and state structs of a law are passed as flat arrays of reals: every field of
-the generated structs is a <name>_real, in the order of the Python dicts of X_init and
-X_reset (the C reports the struct sizes, and a mismatch is an error, not a guess).
+The parameter struct of a law is passed as a flat array of reals: every parameter is a
+<name>_real, in the order of the Python dict of X_init.  The final state struct comes back
+as raw bytes and is decoded with the C layout of its fields (<name>_real, or int32_t for the
+integer counters and flags, which the Python dict of X_reset holds as ints), padding
+included (the C reports the struct sizes, and a mismatch is an error, not a guess).
 """
 from __future__ import annotations
 
@@ -43,6 +45,31 @@ def available() -> bool:
 def flatten(fields: dict) -> np.ndarray:
     """A params/state dict as the flat array of its struct (fields in dict order)."""
     return np.concatenate([np.ravel(np.asarray(v, dtype=float)) for v in fields.values()])
+
+
+def state_dtype(template: dict) -> np.dtype:
+    """The C layout of a state struct (double build): int32 for integer fields, float64 for
+    the others, in dict order, aligned as a C compiler lays a struct out."""
+    formats = []
+    for value in template.values():
+        kind = np.int32 if np.asarray(value).dtype.kind in "iub" else np.float64
+        shape = np.shape(value)
+        formats.append((kind, shape) if shape else kind)
+    return np.dtype({"names": list(template), "formats": formats}, align=True)
+
+
+def decode_state(raw: np.ndarray, template: dict) -> dict:
+    """The final state struct (raw bytes) as a dict with the shapes of template; integer
+    fields as ints, the others as floats."""
+    record = np.frombuffer(raw.tobytes(), dtype=state_dtype(template), count=1)[0]
+    out = {}
+    for name, value in template.items():
+        field = np.array(record[name])
+        if np.shape(value):
+            out[name] = field.astype(np.int64 if field.dtype.kind == "i" else np.float64).reshape(np.shape(value))
+        else:
+            out[name] = int(field) if field.dtype.kind == "i" else float(field)
+    return out
 
 
 def unflatten(flat: np.ndarray, template: dict) -> dict:
@@ -119,7 +146,8 @@ def run_c(inputs: LoopInputs, robot: RobotFiles, law: str, plant: RobotFiles,
     params = flatten(inputs.params)
     if real_bytes != 8:
         raise RuntimeError("the C backend needs a double-precision build of the generated code")
-    if dof != n or params_reals != params.size or state_reals != flatten(state_template).size:
+    layout = state_dtype(state_template)
+    if dof != n or params_reals != params.size or state_reals * real_bytes != layout.itemsize:
         raise RuntimeError(f"struct layout of {robot.name}_{law} does not match its Python dicts "
                            f"(C: {params_reals} params, {state_reals} state reals)")
     contiguous = lambda a: np.ascontiguousarray(a, dtype=float)   # noqa: E731
@@ -135,4 +163,4 @@ def run_c(inputs: LoopInputs, robot: RobotFiles, law: str, plant: RobotFiles,
                                *[_pointer(a) for a in arrays],
                                _pointer(q_out), _pointer(dq_out), _pointer(tau_out), _pointer(state_out))
     seconds = time.perf_counter() - started
-    return LoopOutputs(q_out, dq_out, tau_out, unflatten(state_out, state_template), int(done), seconds)
+    return LoopOutputs(q_out, dq_out, tau_out, decode_state(state_out, state_template), int(done), seconds)

@@ -96,21 +96,62 @@ def torque(runs, joint: int, path: Path, case_title: str) -> Path:
     ax.grid(alpha=0.3)
     _legend_below(ax)
     inset = inset_axes(ax, width="35%", height="38%", loc="upper right", borderpad=1.0)
-    for run in runs:
+    for i, run in enumerate(runs):
         early = run.t <= 0.5
-        inset.plot(run.t[early], run.tau_applied[early, joint], lw=0.8, **STYLES.get(run.law, {}))
+        inset.plot(run.t[early], run.tau_applied[early, joint], lw=0.8, **style(run.law, i))
     inset.set_title("first 0.5 s", fontsize=7)
     inset.tick_params(labelsize=7)
     return _save(fig, path)
 
 
-def case_figures(runs, folder: Path, case_title: str) -> list[Path]:
+def case_figures(runs, folder: Path, case_title: str, layout: str = "per_joint") -> list[Path]:
+    """q, e and tau of every joint (q1.png, e1.png, tau1.png, ...), every controller in each;
+    with layout "per_controller" the error and torque figures have one panel per controller,
+    so that a chattering or saturating law cannot hide the others.  Beyond two joints, an
+    overview of the errors with one panel per joint (errors.png)."""
     paths = []
-    for joint in range(runs[0].q.shape[1]):
+    n = runs[0].q.shape[1]
+    for joint in range(n):
         paths.append(joint_response(runs, joint, folder / f"q{joint + 1}.png", case_title))
-        paths.append(tracking_error(runs, joint, folder / f"e{joint + 1}.png", case_title))
-        paths.append(torque(runs, joint, folder / f"tau{joint + 1}.png", case_title))
+        if layout == "per_controller":
+            paths.append(per_controller(runs, joint, "e", folder / f"e{joint + 1}.png", case_title))
+            paths.append(per_controller(runs, joint, "tau", folder / f"tau{joint + 1}.png", case_title))
+        else:
+            paths.append(tracking_error(runs, joint, folder / f"e{joint + 1}.png", case_title))
+            paths.append(torque(runs, joint, folder / f"tau{joint + 1}.png", case_title))
+    if n > 2:
+        paths.append(errors_by_joint(runs, folder / "errors.png", case_title))
     return paths
+
+
+def per_controller(runs, joint: int, quantity: str, path: Path, case_title: str) -> Path:
+    """One panel per controller, each on its own scale: e (deg) or the applied torque."""
+    fig, axes = plt.subplots(len(runs), 1, figsize=(7, 1.9 * len(runs) + 0.6), sharex=True, squeeze=False)
+    for i, (run, ax) in enumerate(zip(runs, axes[:, 0])):
+        k = _stride(len(run.t))
+        values = np.degrees(run.qr[:, joint] - run.q[:, joint]) if quantity == "e" else run.tau_applied[:, joint]
+        ax.plot(run.t[::k], values[::k], lw=0.9, **style(run.law, i))
+        ax.set_ylabel(f"{quantity}{joint + 1} [{'deg' if quantity == 'e' else 'N m'}]", fontsize=8)
+        ax.set_title(run.label or run.law, fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0, 0].figure.suptitle(f"{case_title}: {'tracking error' if quantity == 'e' else 'torque'} "
+                               f"{quantity}{joint + 1}, one panel per controller", fontsize=9)
+    axes[-1, 0].set_xlabel("t [s]")
+    return _save(fig, path)
+
+
+def errors_by_joint(runs, path: Path, case_title: str) -> Path:
+    """Tracking error of every joint, one panel per joint, every controller in each."""
+    n = runs[0].q.shape[1]
+    fig, axes = plt.subplots(n, 1, figsize=(7, 1.6 * n + 0.8), sharex=True, squeeze=False)
+    for joint, ax in enumerate(axes[:, 0]):
+        _lines(ax, runs, lambda r: np.degrees(r.qr[:, joint] - r.q[:, joint]))
+        ax.set_ylabel(f"e{joint + 1} [deg]", fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_title(f"{case_title}: tracking errors")
+    axes[-1, 0].set_xlabel("t [s]")
+    _legend_below(axes[-1, 0])
+    return _save(fig, path)
 
 
 def workspace(tips: np.ndarray, start_xy, target_xy, path: Path, samples_note: str) -> Path:

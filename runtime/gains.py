@@ -1,12 +1,16 @@
-"""The controllers' nominal input gain: the paper's b0 = 60 (DeltaM = 1/60), or "matched" to
-the arm by a rule fixed in advance (docs/runtime.md, "Input gains"):
+"""Named gain sets of the generated controllers (docs/runtime.md, "Input gains"):
 
-    g_i in [g_min_i, g_max_i]: the range of (M(q)^-1)_ii over the joint-limit box (a grid),
-    b0_i = sqrt(g_min_i g_max_i)   (the geometric centre of the range),  delta_m_i = 1 / b0_i.
+* ``robot``: the generated defaults, X_init() (derived from the robot itself when the
+  generated module says so: docs/gains.md);
+* ``paper``: the paper's Table 2 values (the generated module's GAIN_SETS["paper"]; a module
+  without GAIN_SETS has them as its defaults);
+* ``matched``: the paper set with b0 and DeltaM matched to the arm by a rule fixed in advance:
 
-Only b0 (FNTSMC-LESO, LADRC) and delta_m (BFASMC-NN) change; every other gain keeps its
-generated default.  The rule uses the controllers' nominal model (the generated mass_matrix),
-never a perturbed plant or any simulation result.
+      g_i in [g_min_i, g_max_i]: the range of (M(q)^-1)_ii over the joint-limit box (a grid),
+      b0_i = sqrt(g_min_i g_max_i)   (the geometric centre of the range),  delta_m_i = 1 / b0_i.
+
+The rules use the controllers' nominal model (the generated mass_matrix), never a perturbed
+plant or any simulation result.
 """
 from __future__ import annotations
 
@@ -14,12 +18,13 @@ from functools import lru_cache
 
 import numpy as np
 
-from .models import RobotFiles, python_model, robot_data
+from .models import RobotFiles, python_control, python_model, robot_data
 
-GAIN_SETS = ("paper", "matched")
+NAMES = ("robot", "paper", "matched")
 GRID_EVALUATIONS = 40_000          # grid points over the whole box (about 201 per joint for 2 DOF)
 RULE = ("b0_i = sqrt(g_min_i g_max_i), delta_m_i = 1/b0_i, with [g_min_i, g_max_i] the range of "
         "(M(q)^-1)_ii over a grid of the joint-limit box")
+INPUT_GAINS = ("b0", "delta_m")    # the fields that carry a law's nominal input gain
 
 
 def grid_points(dof: int) -> int:
@@ -51,25 +56,34 @@ def matched(robot: RobotFiles) -> dict:
             "grid_points_per_joint": k, "rule": RULE}
 
 
-def apply(params: dict, gain_set: str, robot: RobotFiles) -> dict:
-    """params with the gain set's b0 / delta_m (only the fields the law has)."""
-    if gain_set == "paper":
+def named(robot: RobotFiles, law: str, name: str) -> dict:
+    """The parameters of one law under a named gain set."""
+    control = python_control(robot)
+    params = getattr(control, f"{law}_init")()
+    if name == "robot":
         return params
-    if gain_set != "matched":
-        raise ValueError(f"unknown gain set {gain_set!r} ({' or '.join(GAIN_SETS)})")
-    values = matched(robot)
+    paper = _with(params, getattr(control, "GAIN_SETS", {}).get("paper", {}).get(law, {}))
+    if name == "paper":
+        return paper
+    if name == "matched":
+        values = matched(robot)
+        return _with(paper, {field: values[field] for field in INPUT_GAINS if field in paper})
+    raise ValueError(f"unknown gain set {name!r} ({', '.join(NAMES)})")
+
+
+def _with(params: dict, values: dict) -> dict:
     out = dict(params)
-    for name in ("b0", "delta_m"):
-        if name in out:
-            out[name] = np.broadcast_to(values[name], np.shape(out[name])).astype(float).copy()
+    for field, value in values.items():
+        shape = np.shape(out[field])
+        out[field] = np.broadcast_to(np.asarray(value, dtype=float), shape).astype(float).copy() if shape \
+            else float(np.asarray(value, dtype=float).reshape(-1)[0])
     return out
 
 
-def describe(gain_set: str, robot: RobotFiles) -> dict:
-    """For metrics.json settings: the set used, the range of diag(M^-1) and the matched values
-    (recorded for the paper set too, to show where 60 lies)."""
-    values = matched(robot)
-    block = {"set": gain_set, **values}
-    if gain_set == "paper":
-        block["note"] = "paper gains used: b0 = 60, delta_m = 1/60 (the matched values are for comparison)"
+def describe(label: str, robot: RobotFiles, params: dict | None = None) -> dict:
+    """For metrics.json settings: the set used, the nominal input gains each law got, and the
+    range of diag(M^-1) with the matched values beside them (to show where a set's b0 lies)."""
+    block = {"set": label, **matched(robot)}
+    if params:
+        block["used"] = {law: {field: p[field] for field in INPUT_GAINS if field in p} for law, p in params.items()}
     return block

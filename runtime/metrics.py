@@ -54,12 +54,18 @@ def joint_metrics(t, e, tau, dq, dt: float, tau_max: float, band: float = SETTLI
     }
 
 
-def run_metrics(t, qr, q, dq, tau_applied, dt: float, tau_max, steps_done: int,
-                lost_tracking_error: float = 0.2) -> dict:
-    """Per-joint metrics plus the health of the run: nan_torque (the controller gave a
-    non-finite torque), nan_state (a non-finite q or dq), blew_up (the state left
-    |x| < 1e6 and the run stopped early), lost_tracking (max |e| over the last second of the
-    run above 0.2 rad, or any of the above)."""
+LOST_TRACKING_ERROR = 0.2     # rad: max |e| over the last second of a run
+LOST_TRACKING_RMSE = 0.05     # rad: RMSE after the first second (the whole run if shorter)
+SATURATED_FRACTION = 0.5      # share of the samples at the controller's torque limit
+
+
+def run_metrics(t, qr, q, dq, tau_applied, dt: float, tau_max, steps_done: int) -> dict:
+    """Per-joint metrics plus the health of the run, one rule for every study:
+    nan_torque (the controller gave a non-finite torque), nan_state (a non-finite q or dq),
+    blew_up (the state left |x| < 1e6 and the run stopped early), lost_tracking (on some joint
+    the max |e| over the last second exceeds 0.2 rad or the RMSE after the first second
+    exceeds 0.05 rad, or any of the above), saturated (some joint at its torque limit more than
+    half of the time: a bang-bang limit cycle, whatever its error)."""
     e = qr - q
     n = q.shape[1]
     joints = [joint_metrics(t, e[:, i], tau_applied[:, i], dq[:, i], dt, float(tau_max[i])) for i in range(n)]
@@ -68,6 +74,9 @@ def run_metrics(t, qr, q, dq, tau_applied, dt: float, tau_max, steps_done: int,
     blew_up = steps_done < len(t)
     last_second = t >= t[-1] - 1.0
     final_error = np.max(np.abs(e[last_second]))
-    lost = nan_torque or nan_state or blew_up or not final_error <= lost_tracking_error
+    steady = [j["rmse_after_1s"] if j["rmse_after_1s"] is not None else j["rmse"] for j in joints]
+    drifting = any(x is None or not x <= LOST_TRACKING_RMSE for x in steady)
+    lost = nan_torque or nan_state or blew_up or not final_error <= LOST_TRACKING_ERROR or drifting
+    saturated = any((j["saturated_fraction"] or 0.0) > SATURATED_FRACTION for j in joints)
     return {"joints": joints, "nan_torque": nan_torque, "nan_state": nan_state, "blew_up": blew_up,
-            "lost_tracking": bool(lost)}
+            "lost_tracking": bool(lost), "saturated": bool(saturated)}

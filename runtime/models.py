@@ -20,6 +20,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from .. import fields
+
 ROOT = Path(__file__).resolve().parent.parent
 ROBOT_FILES = ROOT / "derive" / "input" / "robots"      # data files only; derive is never imported
 
@@ -80,7 +82,9 @@ def robot_data(robot_file: Path) -> RobotData:
     joints = spec["joints"]
 
     def per_joint(get, default):
-        return np.array([float(get(j)) if get(j) is not None else default for j in joints])
+        # numbers as derive reads them: "pi/2" and "-170*pi/180" are numbers too
+        return np.array([fields.number(get(j), "", finite=False) if get(j) is not None else default
+                         for j in joints])
     limits = lambda j: j.get("limits", {})      # noqa: E731
     friction = lambda j: j.get("friction", {})  # noqa: E731
     return RobotData(
@@ -147,6 +151,29 @@ def casadi_functions(robot: RobotFiles) -> dict:
     return {f.name()[len(name) + 1:]: f for f in deserializer.unpack()}
 
 
+class DeriveError(RuntimeError):
+    """`derive` refused a robot file; the message is derive's own one line."""
+
+
+def is_embedded(name: str) -> bool:
+    return (ROBOT_FILES / f"{name}.yaml").is_file() and "/" not in name
+
+
+def derived(robot_file: Path) -> RobotFiles:
+    """The generated code of a user's robot file: `derive` run on it once, into the cache
+    (a folder named by the file's content, so an edited file is derived again)."""
+    robot_file = Path(robot_file)
+    text = robot_file.read_text()
+    spec = yaml.safe_load(text)
+    name = str(spec.get("name", robot_file.stem)) if isinstance(spec, dict) else robot_file.stem
+    digest = hashlib.sha256(text.encode()).hexdigest()[:12]
+    folder = cache_folder() / "robots" / f"{name}-{digest}"
+    robot = RobotFiles(name, folder, folder / robot_file.name)
+    if not robot.control(".py").exists():
+        _derive_into(folder, robot.robot_file, text)
+    return robot
+
+
 def perturbed(base: RobotFiles, mass_scale: float, inertia_scale: float | None = None) -> RobotFiles:
     """A plant whose link masses, payload mass and inertias are scaled: the robot file is
     rewritten under a new name and `derive` is run on it (once; the result is cached)."""
@@ -183,8 +210,12 @@ def _derive_into(folder: Path, robot_file: Path, text: str) -> None:
     staging = folder.with_name(f"{folder.name}.tmp{os.getpid()}")
     staging.mkdir(parents=True, exist_ok=True)
     (staging / robot_file.name).write_text(text)
-    subprocess.run([sys.executable, "-m", "talon_robotics.derive", str(staging / robot_file.name),
-                    "--out", str(staging), "-q"], check=True, cwd=staging)
+    done = subprocess.run([sys.executable, "-m", "talon_robotics.derive", str(staging / robot_file.name),
+                           "--out", str(staging), "-q"], cwd=staging, capture_output=True, text=True)
+    if done.returncode != 0:
+        shutil.rmtree(staging, ignore_errors=True)
+        lines = [line for line in done.stderr.splitlines() if line.strip()]
+        raise DeriveError(lines[-1] if lines else f"derive exited with status {done.returncode}")
     try:
         staging.rename(folder)
     except OSError:           # another process finished first: keep its copy

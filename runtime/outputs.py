@@ -45,7 +45,7 @@ def settings_block(runs: list[Run], extra: dict | None = None) -> dict:
         "controller_robot": scenario.robot.name,
         "friction_model": "Fv dq + (Fc + (Fs - Fc) exp(-(dq/vs)^2)) tanh(dq/eps)",
         "friction": {k: v for k, v in asdict(friction).items()},
-        "input_gains": gains.describe(run.settings.gains, scenario.robot),
+        "input_gains": gains.describe(run.settings.gains, scenario.robot, {r.law: r.params for r in runs}),
         "controller_params": {r.law: _jsonable(r.params) for r in runs},
     }
     block.update(extra or {})

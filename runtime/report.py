@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 # Case A, Section 5: "BFASMC-NN yields an RMSE of 0.0014 for Joint 1, representing
 # improvements of 6.7% and 30% over FNTSMC-LESO and LADRC ... For Joint 2, the corresponding
 # RMSE is reduced by 62.3% relative to FNTSMC-LESO and by 67.2% relative to LADRC."
@@ -21,6 +23,9 @@ PAPER_CASE_B_JOINT2_BEST = "bfasmc_nn"
 # Case B starts on its trajectory, so its whole run has no such transient.
 COMPARISON_RMSE = {"case-a": "rmse_after_1s", "case-b": "rmse"}
 RMSE_WORDS = {"rmse_after_1s": "RMSE over t >= 1 s", "rmse": "RMSE over the whole run"}
+
+
+HEALTH_FLAGS = ("nan_torque", "nan_state", "blew_up", "lost_tracking", "saturated")
 
 
 def label(controllers: dict, law: str) -> str:
@@ -132,7 +137,7 @@ def metrics_table(metrics: dict) -> str:
     rows = []
     for law, m in metrics["controllers"].items():
         for j, joint in enumerate(m["joints"]):
-            flags = [name for name in ("nan_torque", "nan_state", "blew_up", "lost_tracking") if m.get(name)]
+            flags = [name for name in HEALTH_FLAGS if m.get(name)]
             rows.append([m.get("label", law), str(j + 1)] + [fmt(joint[k]) for k, _ in METRIC_COLUMNS]
                         + [", ".join(flags) or "ok"])
     return _table(["controller", "joint"] + [title for _, title in METRIC_COLUMNS] + ["health"], rows)
@@ -163,7 +168,9 @@ def _observations(metrics: dict) -> list[str]:
 
 def _settings_lines(s: dict) -> list[str]:
     d = s["disturbances"]
-    return [
+    study = [f"- study `{s['study']}` ({Path(s['study_file']).name}); seeds {', '.join(map(str, s['seeds']))}"] \
+        if s.get("study_file") else []
+    return study + [
         f"- control period {s['control_period_s']:g} s for every controller; plant: RK4, "
         f"{s['rk4_substeps']} step(s) of {s['rk4_step_s']:g} s per period, torque held (ZOH); "
         f"backend `{s['backend']}`; seed {s['seed']}",
@@ -182,40 +189,46 @@ def _settings_lines(s: dict) -> list[str]:
 
 
 def gains_line(s: dict) -> str:
-    """One settings line: which nominal input gains the controllers used."""
+    """One settings line: which gain set the controllers used, their nominal input gains, and
+    where those lie in the arm's diag(M(q)^-1)."""
     g = s.get("input_gains")
     if not g:
         return "- input gains: the generated defaults"
-    vec = lambda xs, d=4: "(" + ", ".join(f"{x:.{d}g}" for x in xs) + ")"  # noqa: E731
+    vec = lambda xs, d=4: "(" + ", ".join(f"{x:.{d}g}" for x in np.ravel(xs)) + ")"  # noqa: E731
     span = (f"diag(M(q)^-1) over the joint-limit box ({g['grid_points_per_joint']} grid points per joint) "
             f"ranges from {vec(g['diag_Minv_min'])} to {vec(g['diag_Minv_max'])}")
-    if g["set"] == "matched":
-        return (f"- input gains: **matched** (`--gains matched`): b0 = {vec(g['b0'])} (FNTSMC-LESO, LADRC) "
-                f"and DeltaM = 1/b0 = {vec(g['delta_m'], 3)} (BFASMC-NN), b0_i = sqrt(g_min_i g_max_i) where "
-                f"{span}; every other gain is the generated default")
-    return (f"- input gains: **paper** (`--gains paper`): b0 = 60, DeltaM = 1/60 for every joint; {span} "
-            f"(the matched b0 would be {vec(g['b0'])})")
+    used = g.get("used") or {}
+    gains = "; ".join(f"{law} " + ", ".join(f"{name} = {vec(value, 3)}" for name, value in fields.items())
+                      for law, fields in used.items() if fields)
+    return (f"- input gains: **{g['set']}** (`--gains {g['set']}`, {GAIN_SET_WORDS.get(g['set'], 'a gains file')})"
+            + (f": {gains}" if gains else "") + f"; {span} (the matched b0 = sqrt(g_min g_max) would be "
+            f"{vec(g['b0'])})")
+
+
+GAIN_SET_WORDS = {"paper": "the paper's Table 2",
+                  "robot": "the defaults derived from the robot, docs/gains.md",
+                  "matched": "Table 2 with b0 and DeltaM matched to diag(M^-1): b0_i = sqrt(g_min_i g_max_i)"}
 
 
 def gains_title(s: dict) -> str:
     g = s.get("input_gains") or {}
     return {"matched": "matched input gains (b0 = sqrt(g_min g_max) of diag(M^-1))",
-            "paper": "the paper's gains (b0 = 60, DeltaM = 1/60)"}.get(g.get("set"), "generated gains")
+            "paper": "the paper's gains (Table 2)",
+            "robot": "the gains derived from the robot"}.get(g.get("set"), f"the gains of {g.get('set', 'the study')}")
 
 
 def case_results(case: str, metrics: dict, level: str = "##") -> list[str]:
     """The claims table (with its verdicts) and the metrics table of one gain set."""
     key = COMPARISON_RMSE.get(case, "rmse")
     claims = case_a_claims(metrics) if case == "case-a" else case_b_claims(metrics) if case == "case-b" else []
-    matched = (metrics["settings"].get("input_gains") or {}).get("set") == "matched"
+    gain_set = (metrics["settings"].get("input_gains") or {}).get("set")
     parts = []
     if claims:
-        tuned = ("the gains are the generated defaults except b0 and DeltaM, which follow the matched rule "
-                 "stated above, derived from M(q) before any run" if matched else
-                 "the gains are the generated defaults")
+        tuned = ("the gains are the paper's Table 2" if gain_set == "paper" else
+                 f"the gains are {gains_title(metrics['settings'])}, fixed by a rule stated before any run")
         parts += [f"{level} The paper's claims beside this project's numbers", "",
-                  (f"With **{gains_title(metrics['settings'])}**, not the paper's b0 = 60 / DeltaM = 1/60: "
-                   "this compares the paper's claims with the matched run. " if matched else "")
+                  (f"With **{gains_title(metrics['settings'])}**, not the paper's Table 2: "
+                   "this compares the paper's claims with that run. " if gain_set != "paper" else "")
                   + f"The comparison uses the **{RMSE_WORDS[key]}** (radians assumed for the paper's "
                   "unitless RMSE). " + _why(case), "",
                   _table(["claim", "paper", "this project", "verdict"], claims), "",
@@ -249,8 +262,9 @@ def case_report(case: str, title: str, metrics: dict, figures: list[str], extra:
                 others: list[tuple[dict, str, list[str]]] = ()) -> str:
     """metrics: the first (main) gain set; others: (metrics, subfolder, figures) of further gain
     sets, each with its own section, its files and figures in the subfolder."""
-    if not others and (metrics["settings"].get("input_gains") or {}).get("set") == "matched":
-        title += " (matched input gains)"
+    gain_set = (metrics["settings"].get("input_gains") or {}).get("set")
+    if not others and gain_set not in (None, "paper"):
+        title += f" ({gains_title(metrics['settings'])})"
     settings = _settings_lines(metrics["settings"])
     if others:
         settings[-1] = "- input gains: one section per gain set below"
@@ -258,8 +272,8 @@ def case_report(case: str, title: str, metrics: dict, figures: list[str], extra:
     if not others:
         parts += case_results(case, metrics)
     else:
-        parts += [f"This report has {1 + len(others)} sections, one per set of nominal input gains "
-                  "(`--gains both`); everything else is identical. See docs/runtime.md, \"Input gains\".", ""]
+        parts += [f"This report has {1 + len(others)} sections, one per gain set (the study's `gains:`); "
+                  "everything else is identical. See docs/runtime.md, \"Input gains\".", ""]
         parts += [f"## With {gains_title(metrics['settings'])}", "", gains_line(metrics["settings"]), "",
                   *case_results(case, metrics, "###")]
         for other, folder, other_figures in others:
@@ -293,11 +307,11 @@ def robustness_report(table: dict, settings: dict, gain_set: str | None = None) 
         row = [f"{key}: {entry['title']}"]
         for law in laws:
             m = entry["controllers"][law]
-            flags = [name.replace("_", " ") for name in ("nan_torque", "nan_state", "blew_up", "lost_tracking")
+            flags = [name.replace("_", " ") for name in HEALTH_FLAGS
                      if m.get(name)]
             joints = m["joints"]
-            row.append(f"{fmt(joints[0]['rmse_after_1s'])} / {fmt(joints[1]['rmse_after_1s'])}"
-                       f" ({fmt(max(j['peak_abs_tau'] or 0 for j in joints), 2)} N m)"
+            row.append(" / ".join(fmt(j["rmse_after_1s"]) for j in joints)
+                       + f" ({fmt(max(j['peak_abs_tau'] or 0 for j in joints), 2)} N m)"
                        + (f" **{', '.join(flags)}**" if flags else "")
                        + (f", {int(m['faults'])} held" if m.get("faults") else ""))
         rows.append(row)
@@ -305,10 +319,11 @@ def robustness_report(table: dict, settings: dict, gain_set: str | None = None) 
                f"# Robustness study (Case A variants), {gains_title(settings)}")
     lines = [heading, "", "Generated by `simulate robustness`. Settings of the "
              "nominal case:", "", *_settings_lines(settings), "",
-             "Each cell: RMSE over t >= 1 s of joint 1 / joint 2 [rad], (peak |tau|), then any of: "
+             "Each cell: RMSE over t >= 1 s of joint 1 / joint 2 / ... [rad], (peak |tau|), then any of: "
              "**nan torque** (the controller output a non-finite torque), **nan state**, **blew up** "
-             "(|q| or |dq| > 1e6, run stopped), **lost tracking** (max |e| over the last second > "
-             "0.2 rad); \"N held\": steps where a NaN measurement made the controller hold its torque.",
+             "(|q| or |dq| > 1e6, run stopped), **lost tracking** and **saturated** (the health rule "
+             "of docs/runtime.md, the same in every study); \"N held\": steps where a NaN measurement "
+             "made the controller hold its torque.",
              "", _table(header, rows), "",
              "The mass scenarios simulate a plant derived (by `derive`, into the cache) from the robot "
              "file with all link masses, the payload and the inertias scaled; the controllers keep the "

@@ -58,21 +58,26 @@ class Run:
 
 
 def plant_of(scenario: Scenario) -> RobotFiles:
-    if scenario.mass_scale == 1.0:
-        return scenario.robot
-    return perturbed(scenario.robot, scenario.mass_scale)
+    base = scenario.plant or scenario.robot
+    inertia = scenario.mass_scale if scenario.inertia_scale is None else scenario.inertia_scale
+    if scenario.mass_scale == 1.0 and inertia == 1.0:
+        return base
+    return perturbed(base, scenario.mass_scale, inertia)
 
 
-def prepare(scenario: Scenario, law: str, settings: Settings) -> tuple[LoopInputs, RobotFiles]:
+def prepare(scenario: Scenario, law: str, settings: Settings,
+            params: dict | None = None) -> tuple[LoopInputs, RobotFiles]:
+    """The loop's inputs; params: the controller's parameters (default: X_init() with the
+    settings' gain set and the period's dt)."""
     steps = int(round(scenario.duration / settings.dt))
     t = np.arange(steps) * settings.dt
     reference = scenario.reference(t)
     n = len(scenario.q0)
     sequences = draw(scenario.disturbances, t, n, settings.seed)
     plant = plant_of(scenario)
-    params = getattr(python_control(scenario.robot), f"{law}_init")()
-    params["dt"] = settings.dt          # the controller's discretisation follows the period
-    params = gains.apply(params, settings.gains, scenario.robot)   # b0 / delta_m of the gain set
+    if params is None:
+        params = gains.named(scenario.robot, law, settings.gains)
+        params["dt"] = settings.dt      # the controller's discretisation follows the period
     limit = robot_data(plant.robot_file).torque_limit * np.asarray(scenario.limit_scale, dtype=float)
     inputs = LoopInputs(settings.dt, settings.rk4_substeps, np.array(scenario.q0, dtype=float),
                         np.array(scenario.dq0, dtype=float), reference.q, reference.dq, reference.ddq,
@@ -95,8 +100,9 @@ def execute(inputs: LoopInputs, scenario: Scenario, law: str, plant: RobotFiles,
     raise ValueError(f"unknown backend {settings.backend!r} (python or c)")
 
 
-def simulate(scenario: Scenario, law: str, settings: Settings = Settings(), progress=None) -> Run:
-    inputs, plant = prepare(scenario, law, settings)
+def simulate(scenario: Scenario, law: str, settings: Settings = Settings(), progress=None,
+             params: dict | None = None) -> Run:
+    inputs, plant = prepare(scenario, law, settings, params)
     out = execute(inputs, scenario, law, plant, settings, progress)
     q, dq = out.q[:-1], out.dq[:-1]
     applied = np.clip(out.tau, -inputs.plant_limit, inputs.plant_limit)

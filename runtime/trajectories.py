@@ -1,5 +1,5 @@
-"""Reference trajectories (positions, velocities, accelerations, analytic) and the Case B
-kinematics: inverse-kinematics end points and the Monte Carlo workspace of eq. (41)."""
+"""Reference trajectories (positions, velocities, accelerations, analytic), the tip position,
+the planar arm's inverse kinematics and the Monte Carlo workspace of eq. (41)."""
 from __future__ import annotations
 
 import math
@@ -17,14 +17,6 @@ class Reference:
     q: np.ndarray
     dq: np.ndarray
     ddq: np.ndarray
-
-
-def case_a(t: np.ndarray) -> Reference:
-    """Case A: q1r = 57.3 deg sin(pi t), q2r = 57.3 deg cos(pi t), i.e. 1 rad amplitude."""
-    w = math.pi
-    s, c = np.sin(w * t), np.cos(w * t)
-    return Reference(t, np.stack([s, c], axis=1), np.stack([w * c, -w * s], axis=1),
-                     np.stack([-w * w * s, -w * w * c], axis=1))
 
 
 def cycloid(t: np.ndarray, q0, qf, te: float) -> Reference:

@@ -12,6 +12,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from support import legacy_scenarios as scenarios
 from support.standin import write_standin
 from talon_robotics.runtime import (
     closed_loop_c,
@@ -20,7 +21,6 @@ from talon_robotics.runtime import (
     integrate,
     metrics,
     models,
-    scenarios,
     trajectories,
 )
 from talon_robotics.runtime.plant import PythonPlant, StickSlip, stick_slip_friction
@@ -211,7 +211,7 @@ def _finite_difference(values, dt):
 
 def test_case_a_reference():
     t = np.arange(0, 2, 1e-4)
-    ref = trajectories.case_a(t)
+    ref = scenarios.case_a_reference(t)
     np.testing.assert_allclose(ref.q[0], [0.0, 1.0])                       # 57.3 deg = 1 rad amplitude
     np.testing.assert_allclose(ref.q[5000], [1.0, 0.0], atol=1e-12)        # t = 0.5 s
     np.testing.assert_allclose(_finite_difference(ref.q, 1e-4)[1:-1], ref.dq[1:-1], atol=1e-6)
@@ -389,7 +389,7 @@ def test_cli_gains_matched_runs_and_records_the_values(tmp_path):
     np.testing.assert_allclose(params["fntsmc_leso"]["b0"], matched["b0"], rtol=1e-15)
     np.testing.assert_allclose(params["bfasmc_nn"]["delta_m"], matched["delta_m"], rtol=1e-15)
     report = (out / "report.md").read_text()
-    assert report.splitlines()[0].endswith("(matched input gains)")
+    assert "(matched input gains" in report.splitlines()[0]
     assert "input gains: **matched**" in report and f"{matched['b0'][0]:.4g}" in report
     assert "The paper's claims beside this project's numbers" in report
     assert not (out / "matched").exists()
@@ -419,14 +419,14 @@ def test_cli_writes_the_files(standin, tmp_path, monkeypatch):
     assert rows.shape == (1500, 11)
     report = (out_a / "report.md").read_text()
     assert "![q1](q1.png)" in report
-    # the default --gains both: paper first, the matched run in matched/ and in the same report
-    assert report.index("## With the paper's gains") < report.index("## With matched input gains")
-    assert "![q1](matched/q1.png)" in report
+    # the study's gains [paper, robot]: paper first, the robot set's run in robot/ and in the same report
+    assert report.index("## With the paper's gains") < report.index("## With the gains derived from the robot")
+    assert "![q1](robot/q1.png)" in report
     for out in (out_a, out_b):
         data = json.loads((out / "metrics.json").read_text())
         assert data["settings"]["input_gains"]["set"] == "paper"
-        assert data["other_gain_sets"]["matched"]["settings"]["input_gains"]["set"] == "matched"
-        assert (out / "matched" / "metrics.json").exists() and (out / "matched" / "q1.png").exists()
+        assert data["other_gain_sets"]["robot"]["settings"]["input_gains"]["set"] == "robot"
+        assert (out / "robot" / "metrics.json").exists() and (out / "robot" / "q1.png").exists()
 
 
 @pytest.mark.parametrize("option, value", [("--dt", "nan"), ("--dt", "-0.0001"), ("--dt", "inf"),

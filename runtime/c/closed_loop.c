@@ -88,7 +88,9 @@ static void rk4_period(const double *friction, double *q, double *dq, const doub
     }
 }
 
-/* Sizes of the structs, so that Python can check the flat layout (all fields are reals). */
+/* Sizes of the structs, so that Python can check the layout: the parameters are all reals;
+ * the state may hold int32_t counters and flags, and its size (a multiple of the real's,
+ * since it holds reals) is checked against the layout Python decodes. */
 EXPORT int closed_loop_sizes(int *dof, int *params_reals, int *state_reals, int *real_bytes)
 {
     *dof = DOF;

@@ -1,0 +1,229 @@
+"""A study checked against its robot and made runnable: the generated code of the robot (and
+of the plant), the controllers, their parameters per gain set, and one Scenario per variant.
+Every check that needs the robot (joint count, controller and gain names) happens here,
+before anything runs or is written."""
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from . import gains as gain_sets
+from . import references
+from .models import (
+    DeriveError,
+    RobotFiles,
+    derived,
+    embedded,
+    is_embedded,
+    laws,
+    robot_data,
+)
+from .scenarios import Scenario
+from .study import Study, StudyFileError, Variant, disturbances
+
+
+@dataclass(frozen=True)
+class Plan:
+    study: Study
+    robot: RobotFiles                 # whose generated controllers run
+    dof: int
+    laws: tuple                       # controller names, in the study's order
+    params: dict                      # gain set -> law -> parameter dict (X_init() with the set applied)
+    scenarios: tuple                  # one Scenario per variant (or the study itself)
+
+    @property
+    def gain_sets(self) -> tuple:
+        return tuple(self.params)
+
+
+def resolve(study: Study) -> Plan:
+    fail = _failer(study)
+    robot = robot_files(study, study.robot, "robot")
+    n = robot_data(robot.robot_file).dof
+    names = _controllers(study, robot, fail)
+    for law in study.overrides:
+        if law not in names:
+            raise StudyFileError("--set", law, f"not a controller of this study ({', '.join(names)})")
+    params = {label: {law: _params(study, robot, law, choice, fail) for law in names}
+              for label, choice in _gain_choices(study, fail)}
+    scenarios = tuple(_scenario(study, robot, n, v, fail) for v in (study.variants or (None,)))
+    return Plan(study, robot, n, names, params, scenarios)
+
+
+def _failer(study: Study):
+    def fail(field_name: str, message: str):
+        raise StudyFileError(study.source, field_name, message)
+    return fail
+
+
+def robot_files(study: Study, name: str, where: str) -> RobotFiles:
+    """An embedded robot by name (its generated/ folder), or a robot file of the user's,
+    derived into the cache."""
+    if is_embedded(name):
+        robot = embedded(name)
+        if not robot.model(".py").exists():
+            raise StudyFileError(study.source, where, f"{robot.folder} does not exist: run `derive` in this "
+                                 "folder (it writes generated/<name>/), or set TALON_GENERATED")
+        return robot
+    path = study.path(name)
+    if not path.is_file():
+        raise StudyFileError(study.source, where, f"no robot file {str(path)!r} (nor an embedded robot of that "
+                             f"name: {', '.join(p.stem for p in sorted(embedded('x').robot_file.parent.glob('*.yaml')))})")
+    try:
+        return derived(path)
+    except DeriveError as exc:
+        raise StudyFileError(study.source, where, f"derive refused {path}: {_strip_staging(str(exc), path)}") from None
+
+
+def _strip_staging(message: str, path: Path) -> str:
+    """derive's error names the cache copy it was given; name the user's file instead."""
+    head, sep, rest = message.partition(f"{path.name}: ")
+    return f"{path}: {rest}" if sep else message
+
+
+def _controllers(study: Study, robot: RobotFiles, fail) -> tuple:
+    known = list(laws(robot))
+    if study.controllers is None:
+        return tuple(known)
+    for name in study.controllers:
+        if name not in known:
+            close = difflib.get_close_matches(name, known, n=1)
+            fail(f"controllers.{name}", f"unknown controller{f' (did you mean {close[0]!r}?)' if close else ''}; "
+                 f"{robot.name} has {', '.join(known)}")
+    return tuple(study.controllers)
+
+
+def _gain_choices(study: Study, fail):
+    """(label, choice) per entry of `gains`: a named set, or a gains file (label: its stem)."""
+    out, seen = [], set()
+    for i, choice in enumerate(study.gains):
+        where = f"gains[{i}]" if len(study.gains) > 1 else "gains"
+        if is_gains_file(choice):
+            path = study.path(choice)
+            label = path.stem
+            overrides = load_gains_file(path, study.source, where)
+            choice = ("file", path, overrides)
+        elif choice not in gain_sets.NAMES:
+            close = difflib.get_close_matches(choice, gain_sets.NAMES, n=1)
+            fail(where, f"unknown gain set {choice!r}{f' (did you mean {close[0]!r}?)' if close else ''}; "
+                 f"expected {', '.join(gain_sets.NAMES)} or a gains file (.yaml)")
+        else:
+            label = choice
+        if label in seen:
+            fail(where, f"the gain set {label!r} is listed twice")
+        seen.add(label)
+        out.append((label, choice))
+    return out
+
+
+def is_gains_file(choice: str) -> bool:
+    return choice.endswith((".yaml", ".yml")) or "/" in choice
+
+
+def load_gains_file(path: Path, source: str, where: str) -> dict:
+    """A gains file: law -> {field: value}, the format of a study's `controllers:` mapping."""
+    from .. import fields as f
+    from .study import _overrides  # one parser for both places
+    try:
+        data = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise StudyFileError(source, where, f"cannot read the gains file {path}: {exc.strerror or exc}") from None
+    except yaml.YAMLError as exc:
+        raise StudyFileError(path, "", f.yaml_message(exc)) from None
+    if not isinstance(data, dict) or not data:
+        raise StudyFileError(path, "", f"expected a mapping controller -> {{field: value}}, got {f.found(data)}")
+    try:
+        return {str(law): _overrides(values, str(law)) for law, values in data.items()}
+    except f.Invalid as exc:
+        raise StudyFileError(path, exc.field, exc.message) from None
+
+
+def _params(study: Study, robot: RobotFiles, law: str, choice, fail) -> dict:
+    """X_init() with the gain set applied, then the study's overrides, the sample time last."""
+    if isinstance(choice, tuple):                       # a gains file on top of the robot set
+        _, path, overrides = choice
+        params = gain_sets.named(robot, law, "robot")
+        unknown = [name for name in overrides if name not in laws(robot)]
+        if unknown:
+            raise StudyFileError(path, unknown[0], f"unknown controller; {robot.name} has {', '.join(laws(robot))}")
+        params = apply_overrides(params, overrides.get(law, {}), law, lambda w, m: StudyFileError(path, w, m))
+    else:
+        params = gain_sets.named(robot, law, choice)
+    params = apply_overrides(params, (study.controllers or {}).get(law, {}), law,
+                             lambda w, m: StudyFileError(study.source, f"controllers.{w}", m))
+    params = apply_overrides(params, study.overrides.get(law, {}), law,
+                             lambda w, m: StudyFileError("--set", w, m))
+    params["dt"] = study.dt           # the controller's discretisation follows the period
+    return params
+
+
+def apply_overrides(params: dict, overrides: dict, law: str, error) -> dict:
+    """params with each field replaced; a scalar applies to every element of the field."""
+    out = dict(params)
+    for name, value in overrides.items():
+        where = f"{law}.{name}"
+        if name not in params:
+            close = difflib.get_close_matches(name, list(params), n=1, cutoff=0.5)
+            raise error(where, f"unknown gain{f' (did you mean {close[0]!r}?)' if close else ''}; "
+                        f"{law} has {', '.join(params)}")
+        if name == "dt":
+            raise error(where, "dt is the study's control period (set `dt:` in the study)")
+        shape = np.shape(params[name])
+        given = np.asarray(value, dtype=float)
+        if given.ndim == 0:
+            out[name] = np.full(shape, float(given)) if shape else float(given)
+        elif given.size == int(np.prod(shape)) and shape:
+            out[name] = given.reshape(shape)
+        else:
+            raise error(where, f"expected one number or {int(np.prod(shape)) if shape else 1}, got {given.size}")
+        if not np.all(np.isfinite(out[name])):
+            raise error(where, "expected finite numbers")
+    return out
+
+
+def _scenario(study: Study, robot: RobotFiles, n: int, variant: Variant | None, fail) -> Scenario:
+    plant = {**_plant_dict(study), **(variant.plant if variant else {})}
+    prefix = f"variants[{study.variants.index(variant)}]." if variant else ""
+    limit = plant.get("torque_limit_scale")
+    limit_scale = _per_joint(limit, n, f"{prefix}plant.torque_limit_scale", fail) if limit is not None else (1.0,) * n
+    q0, dq0, reference = references.initial_and_reference(study, robot, n, fail)
+    plant_robot = robot_files(study, plant["robot"], f"{prefix}plant.robot") if plant.get("robot") else None
+    dist = disturbances(study, variant.disturbances if variant else None)
+    for name in ("wind_constant", "wind_amplitude"):
+        values = getattr(dist, name)
+        if values and len(values) not in (1, n):
+            fail(f"{prefix}disturbances.wind", f"expected {n} numbers (one per joint) or one, got {len(values)}")
+    return Scenario(variant.key if variant else study.name, variant.title if variant else (study.title or study.name),
+                    study.duration, reference, q0=q0, dq0=dq0, disturbances=dist,
+                    mass_scale=plant.get("mass_scale", 1.0), inertia_scale=plant.get("inertia_scale"),
+                    limit_scale=limit_scale, robot=robot, plant=plant_robot)
+
+
+def _plant_dict(study: Study) -> dict:
+    p = study.plant
+    return {k: v for k, v in (("robot", p.robot), ("mass_scale", p.mass_scale), ("inertia_scale", p.inertia_scale),
+                              ("torque_limit_scale", p.torque_limit_scale)) if v is not None}
+
+
+def _per_joint(value, n: int, where: str, fail) -> tuple:
+    if isinstance(value, list):
+        if len(value) != n:
+            fail(where, f"expected {n} numbers (one per joint), got {len(value)}")
+        return tuple(float(x) for x in value)
+    return (float(value),) * n
+
+
+def per_joint_vector(value, n: int, where: str, fail) -> np.ndarray:
+    """A study value for every joint: one number for all, or a list of n."""
+    array = np.asarray(value, dtype=float)
+    if array.ndim == 0:
+        return np.full(n, float(array))
+    if array.size != n:
+        fail(where, f"expected {n} numbers (one per joint) or one number, got {array.size}")
+    if not np.all(np.isfinite(array)):
+        fail(where, "expected finite numbers")
+    return array
