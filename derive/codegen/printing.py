@@ -4,6 +4,10 @@ and booleans, which the languages only spell differently.  Each backend's printe
 expressions; the layout of a file is its templates' job."""
 from __future__ import annotations
 
+from contextlib import contextmanager
+
+import sympy as sp
+
 
 def float_literal(x) -> str:
     """Shortest decimal that round-trips the double (repr); always with a dot or exponent."""
@@ -11,9 +15,69 @@ def float_literal(x) -> str:
     return text if any(ch in text for ch in ".en") else text + ".0"
 
 
+def is_integer_valued(expr, int_symbols) -> bool:
+    """An expression of integers only: integer literals, the symbols of int_symbols (integer
+    state fields, integer temporaries), sums, products, Min, Max and Piecewise values of
+    them (the conditions may be anything).  Printed in integer arithmetic."""
+    expr = sp.sympify(expr)
+    if expr.is_Integer:
+        return True
+    if expr.is_Symbol:
+        return expr in int_symbols
+    if isinstance(expr, sp.Piecewise):
+        return all(is_integer_valued(value, int_symbols) for value, _ in expr.args)
+    if isinstance(expr, (sp.Add, sp.Mul, sp.Min, sp.Max)):
+        return all(is_integer_valued(a, int_symbols) for a in expr.args)
+    return False
+
+
+def integer_temporaries(inputs, temporaries) -> set:
+    """The integer symbols of a function: its integer input fields' symbols and the
+    temporaries whose expressions are integer-valued (in order, so chains propagate)."""
+    ints = {s for arg in inputs for f in (arg.fields or (arg,)) if f.kind == "int" for s in f.symbols}
+    for symbol, expr in temporaries:
+        if not isinstance(expr, sp.logic.boolalg.Boolean) and is_integer_valued(expr, ints):
+            ints.add(symbol)
+    return ints
+
+
 class BranchPrinting:
     """Min, Max, Piecewise and booleans: one logic for both languages, which differ only in
-    spelling (set by each printer: fmin, fmax, true, false, ternary)."""
+    spelling (set by each printer: fmin, fmax, true, false, ternary).
+
+    Integers: ``int_symbols`` are the function's integer symbols.  In the integer context
+    (an integer-valued expression, see :func:`doprint_integer`) literals print as integers;
+    in the real context an integer symbol is converted explicitly (``cast_to_real``), and a
+    comparison of two integer-valued sides is printed in integers."""
+    int_symbols: set = frozenset()
+    integer_context = False
+
+    @contextmanager
+    def _number_context(self, integer: bool):
+        saved, self.integer_context = self.integer_context, integer
+        try:
+            yield
+        finally:
+            self.integer_context = saved
+
+    def doprint_integer(self, expr) -> str:
+        with self._number_context(True):
+            return self.doprint(expr)
+
+    def doprint_real(self, expr) -> str:
+        with self._number_context(False):
+            return self.doprint(expr)
+
+    def _print_Relational(self, expr):
+        integer = (is_integer_valued(expr.lhs, self.int_symbols)
+                   and is_integer_valued(expr.rhs, self.int_symbols))
+        with self._number_context(integer):
+            return super()._print_Relational(expr)
+
+    def print_symbol(self, expr) -> str:
+        if expr in self.int_symbols and not self.integer_context:
+            return self.cast_to_real(expr.name)
+        return expr.name
 
     def _print_Min(self, expr):
         return self._nest(self.fmin, [self._print(a) for a in expr.args])
@@ -32,7 +96,9 @@ class BranchPrinting:
         *cases, (last, _) = expr.args
         text = self._print(last)
         for value, condition in reversed(cases):
-            text = self.ternary(self._print(condition), self._print(value), text)
+            with self._number_context(False):     # a condition is a boolean of its own
+                printed_condition = self._print(condition)
+            text = self.ternary(printed_condition, self._print(value), text)
         return text
 
     def _print_IsFinite(self, expr):

@@ -29,6 +29,7 @@ class Argument:
     expressions: tuple = ()     # outputs: the expressions, flattened row-major
     fields: tuple = ()          # struct members (Arguments)
     struct: str = ""            # struct type name without the robot prefix
+    kind: str = "real"          # "real", or "int" (a counter or flag: int32_t in C, int in Python)
 
     @property
     def size(self) -> int:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .law import ControlLaw, ControlSymbols, Field, clip
+from .law import ControlLaw, ControlSymbols, Field, clip, count
 from .parts import DT, errors, largest, on, scalar, sig, smallest, vector
 
 #: Largest fraction of eps at which the barrier gain is evaluated (k <= L/BARRIER_MARGIN).
@@ -51,9 +51,11 @@ def declare(n: int, nodes: int) -> ControlLaw:
     law.state = [
         Field("W", (nodes, n), "RBF weights W_hat (node, joint), row-major [N m]", reset=(0,) * (nodes * n)),
         Field("k_hat", (n,), "reaching-phase adaptive gain, frozen at t_bar [N m]", reset=(0,) * n),
-        Field("phase", (n,), "0 = reaching phase, 1 = barrier phase (latched) [-]", reset=(0,) * n),
+        Field("phase", (n,), "0 = reaching phase, 1 = barrier phase (latched) [-]", reset=(0,) * n,
+              kind="int"),
         Field("t_bar", (n,), "time of the switch to the barrier, -1 before it [s]", reset=(-1,) * n),
-        Field("violations", (n,), "samples with |s| >= eps after the switch [-]", reset=(0,) * n),
+        Field("violations", (n,), "samples with |s| >= eps after the switch [-]", reset=(0,) * n,
+              kind="int"),
         Field("s", (n,), "diagnostic: sliding variable of this sample [rad]", reset=(0,) * n),
         Field("k", (n,), "diagnostic: switching gain in force this sample [N m]", reset=(0,) * n),
         Field("gamma_hat", (n,), "diagnostic: NN estimate of the lumped disturbance [N m]",
@@ -101,7 +103,7 @@ def joint_torque(law: ControlLaw, g, sym: ControlSymbols, i: int, s, de, gamma_h
             "k_hat": k_hat + DT * sp.Piecewise((0, barrier), (growth, True)),
             "phase": phase_now,
             "t_bar": sp.Piecewise((sym.t, sp.And(sp.Not(on(phase)), barrier)), (t_bar, True)),
-            "violations": violations + sp.Piecewise((1, sp.And(barrier, abs_s >= eps)), (0, True)),
+            "violations": count(violations, sp.And(barrier, abs_s >= eps)),
             "k": k}
 
 

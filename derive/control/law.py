@@ -32,6 +32,7 @@ class Field:
     doc: str
     default: tuple = ()       # parameters: numbers, flattened row-major
     reset: tuple = ()         # state: reset expressions (of parameters, q, dq), flattened
+    kind: str = "real"        # "real", or "int" for counters and flags (int32_t in C)
 
     @property
     def size(self) -> int:
@@ -41,8 +42,19 @@ class Field:
         return size
 
 
+#: Largest value of a counter: counters stop there (int32_t in C, where overflow is undefined).
+COUNT_MAX = 2 ** 31 - 1
+
+
 def field_symbols(prefix: str, f: Field) -> list[sp.Symbol]:
+    if f.kind == "int":
+        return [sp.Symbol(f"{prefix}_{f.name}_{k}", integer=True) for k in range(f.size)]
     return [sp.Symbol(f"{prefix}_{f.name}_{k}", real=True) for k in range(f.size)]
+
+
+def count(counter, condition):
+    """counter + 1 where condition holds, saturating at COUNT_MAX (integer-valued)."""
+    return sp.Piecewise((counter + 1, sp.And(condition, counter < COUNT_MAX)), (counter, True))
 
 
 class ControlSymbols:
@@ -101,7 +113,12 @@ def check(law: ControlLaw) -> None:
         names = [f.name for f in fields]
         for duplicate in sorted({n for n in names if names.count(n) > 1}):
             fail(f"two {kind}s are named {duplicate!r}")
+    for f in law.params + law.state:
+        if f.kind not in ("real", "int"):
+            fail(f"field {f.name!r} has kind {f.kind!r} (real or int)")
     for f in law.params:
+        if f.kind != "real":
+            fail(f"parameter {f.name!r} is not real (only state fields may be integers)")
         if len(f.default) != f.size:
             fail(f"parameter {f.name!r} has size {f.size} but {len(f.default)} default values")
     for f in law.state:
@@ -150,8 +167,8 @@ def wrap_law(law: ControlLaw, sym: ControlSymbols, torque_limits, default_dt: fl
     common_params = [Field("dt", (), "sample time [s]", (default_dt,)),
                      Field("tau_max", (n,), "actuator torque limits [N m]", tuple(torque_limits))]
     common_state = [Field("tau_prev", (n,), "torque applied at the previous step [N m]", reset=(0,) * n),
-                    Field("faults", (), "steps with a non-finite input (held the previous torque)",
-                          reset=(0,))]
+                    Field("faults", (), "steps with a non-finite input (held the previous torque), "
+                          f"stops at {COUNT_MAX} [-]", reset=(0,), kind="int")]
     wrapped = ControlLaw(law.name, law.title, law.doc, n, law.params + common_params,
                          law.state + common_state)
     tau_max = wrapped.param("tau_max")
@@ -167,7 +184,7 @@ def wrap_law(law: ControlLaw, sym: ControlSymbols, torque_limits, default_dt: fl
         wrapped.next_state[f.name] = [sp.Piecewise((e, finite), (o, True)) for e, o in zip(new, old)]
     wrapped.next_state["tau_prev"] = applied
     faults = wrapped.state_of("faults")[0]
-    wrapped.next_state["faults"] = [sp.Piecewise((faults, finite), (faults + 1, True))]
+    wrapped.next_state["faults"] = [count(faults, sp.Not(finite))]
     wrapped.tau = applied
     check(wrapped)
     return wrapped

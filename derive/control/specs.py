@@ -13,7 +13,7 @@ def _struct(prefix: str, kind: str, type_name: str, doc: str, fields, values=Non
     members = []
     for f in fields:
         members.append(Argument(f.name, f.shape, f.doc, tuple(field_symbols(prefix, f)),
-                                tuple(values[f.name]) if values else ()))
+                                tuple(values[f.name]) if values else (), kind=f.kind))
     flat_symbols = tuple(s for m in members for s in m.symbols)
     flat_values = tuple(e for m in members for e in m.expressions)
     return Argument(kind, (), doc, flat_symbols, flat_values, tuple(members), type_name)

@@ -70,7 +70,8 @@ def relative_error(actual, expected) -> float:
 class CModule:
     """One generated C module ("model" or "control") of a robot through ctypes, in double or
     float.  Calls follow the generated Python: arrays (and dicts for structs) in and out.
-    Structs hold only <name>_real members, so each is passed as a flat buffer in field order."""
+    A struct is passed as a ctypes Structure with its fields' C types (<name>_real, or
+    int32_t for integer fields), so the C's own layout and padding are used."""
 
     def __init__(self, generated: Generated, module: str = "model", single: bool = False, flags=()):
         self.name = generated.name
@@ -94,21 +95,60 @@ class CModule:
         c_function.restype = None
         pointer = ctypes.POINTER(self.real)
         buffers, c_args = {}, []
+        structs = {}
         for arg, value in zip(spec.inputs, args):
             if arg.shape == () and not arg.fields:
                 c_args.append(self.real(float(value)))
+                continue
+            if arg.fields:
+                structs[arg.name] = self._struct(arg, value)
+                c_args.append(ctypes.byref(structs[arg.name]))
                 continue
             flat = np.concatenate([np.ravel(value[f.name]) for f in arg.fields]) if arg.fields else np.ravel(value)
             assert flat.size == arg.size, f"{arg.name}: expected {arg.size} values"
             buffers[arg.name] = np.ascontiguousarray(flat, dtype=self.dtype)
             c_args.append(buffers[arg.name].ctypes.data_as(pointer))
         for arg in spec.outputs:
-            if arg.name not in buffers:
+            if arg.fields and arg.name not in structs:
+                structs[arg.name] = self._struct(arg, None)
+                c_args.append(ctypes.byref(structs[arg.name]))
+            elif not arg.fields and arg.name not in buffers:
                 buffers[arg.name] = np.full(arg.size, np.nan, dtype=self.dtype)
                 c_args.append(buffers[arg.name].ctypes.data_as(pointer))
         c_function(*c_args)
-        results = [_unflatten(arg, buffers[arg.name].astype(np.float64)) for arg in spec.outputs]
+        results = [_read_struct(arg, structs[arg.name]) if arg.fields
+                   else _unflatten(arg, buffers[arg.name].astype(np.float64)) for arg in spec.outputs]
         return results[0] if len(results) == 1 else tuple(results)
+
+    def _struct(self, arg, value):
+        """A ctypes instance of the struct argument, filled from a dict (NaN/-1 if None)."""
+        members = []
+        for f in arg.fields:
+            scalar = ctypes.c_int32 if f.kind == "int" else self.real
+            members.append((f.name, scalar * f.size if f.shape else scalar))
+        instance = type(arg.struct, (ctypes.Structure,), {"_fields_": members})()
+        for f in arg.fields:
+            fill = -1 if f.kind == "int" else np.nan
+            flat = np.full(f.size, fill) if value is None else np.ravel(value[f.name])
+            assert flat.size == f.size, f"{arg.name}.{f.name}: expected {f.size} values"
+            convert = int if f.kind == "int" else float
+            if f.shape:
+                getattr(instance, f.name)[:] = [convert(x) for x in flat]
+            else:
+                setattr(instance, f.name, convert(flat[0]))
+        return instance
+
+
+def _read_struct(arg, instance) -> dict:
+    """A struct as the generated Python's dict: arrays of its shapes, ints for integer fields."""
+    out = {}
+    for f in arg.fields:
+        value = getattr(instance, f.name)
+        if f.shape:
+            out[f.name] = np.array(list(value), dtype=np.int64 if f.kind == "int" else np.float64).reshape(f.shape)
+        else:
+            out[f.name] = int(value) if f.kind == "int" else float(value)
+    return out
 
 
 def _unflatten(arg, flat):

@@ -6,10 +6,13 @@ import sympy as sp
 from sympy.logic.boolalg import Boolean
 
 from ..module import Module, describe, free_names, uses, wrap
+from ..printing import integer_temporaries, is_integer_valued
 from ..program import Program
 from .printer import CPrinter
 
 TEMPLATES = (("c/header.jinja", ".h", "C header"), ("c/source.jinja", ".c", "C source"))
+#: The C type of integer state fields (counters and flags): exact in float builds too.
+INT_TYPE = "int32_t"
 
 
 def _unravel(k: int, shape) -> list[int]:
@@ -34,13 +37,32 @@ def c_declaration(real: str, arg, in_place: bool, is_input: bool) -> str:
     return f"{'const ' if is_input and not in_place else ''}{real} *{arg.name}"
 
 
+def _assignment(c: CPrinter, field, expr) -> str:
+    """An output element in its field's type: integer fields in integer arithmetic (a real
+    value, should a law give one, converted explicitly)."""
+    expr = sp.sympify(expr)
+    if field is None or field.kind != "int":
+        return c.doprint_real(expr)
+    if is_integer_valued(expr, c.int_symbols):
+        return c.doprint_integer(expr)
+    return f"({INT_TYPE})({c.doprint_real(expr)})"
+
+
+def _temporary_type(symbol, expr, ints: set, real: str) -> str:
+    if isinstance(expr, Boolean):
+        return "int"
+    return INT_TYPE if symbol in ints else real
+
+
 def function_context(name: str, program: Program, c: CPrinter) -> dict:
     spec = program.spec
     used = free_names(program)
     real = f"{name}_real"
+    c.int_symbols = integer_temporaries(spec.inputs, program.temporaries)
     output_names = {a.name for a in spec.outputs}
     input_names = {a.name for a in spec.inputs}
-    unpack = [{"symbol": s.name, "access": c_access(arg, f, k)}
+    unpack = [{"symbol": s.name, "access": c_access(arg, f, k),
+               "c_type": INT_TYPE if f is not None and f.kind == "int" else real}
               for arg in spec.inputs
               for (f, k), s in zip(arg.elements(), arg.symbols)
               if s.name in used and c_access(arg, f, k) != s.name]   # a scalar needs no copy
@@ -48,7 +70,7 @@ def function_context(name: str, program: Program, c: CPrinter) -> dict:
     assignments = []
     for arg, exprs in zip(spec.outputs, program.outputs):
         for (f, k), e in zip(arg.elements(), exprs):
-            assignments.append({"access": c_access(arg, f, k), "c": c.doprint(sp.sympify(e))})
+            assignments.append({"access": c_access(arg, f, k), "c": _assignment(c, f, e)})
     params = [c_declaration(real, a, a.name in output_names, True) for a in spec.inputs]
     params += [c_declaration(real, a, False, False) for a in spec.outputs if a.name not in input_names]
     return {
@@ -60,8 +82,9 @@ def function_context(name: str, program: Program, c: CPrinter) -> dict:
         "unused_inputs": [a.name for a in spec.inputs if a.name not in used_inputs
                           and a.name not in output_names],
         "unpack": unpack,
-        "temporaries": [{"symbol": s.name, "c_type": "int" if isinstance(e, Boolean) else real,
-                         "c": c.doprint(e)} for s, e in program.temporaries],
+        "temporaries": [{"symbol": s.name, "c_type": _temporary_type(s, e, c.int_symbols, real),
+                         "c": c.doprint_integer(e) if s in c.int_symbols else c.doprint_real(e)}
+                        for s, e in program.temporaries],
         "assignments": assignments,
     }
 
@@ -74,7 +97,8 @@ def struct_definitions(name: str, programs) -> list[dict]:
             if arg.fields and arg.struct not in seen:
                 seen.add(arg.struct)
                 structs.append({"type": arg.struct, "doc": arg.doc, "fields": [
-                    {"declaration": f"{name}_real {f.name}" + "".join(f"[{d}]" for d in f.shape),
+                    {"declaration": f"{INT_TYPE if f.kind == 'int' else name + '_real'} {f.name}"
+                                    + "".join(f"[{d}]" for d in f.shape),
                      "doc": f.doc} for f in arg.fields]})
     return structs
 
@@ -93,6 +117,8 @@ def context(module: Module) -> dict:
                       if f"{NAME}_{m}(" in code]
     return {"name": name, "NAME": NAME, "dof": module.dof, "functions": functions, "sizes": sizes,
             "structs": struct_definitions(name, programs), "extra_header": "",
+            "uses_int": any(f.kind == "int" for p in programs for a in p.spec.inputs + p.spec.outputs
+                            for f in a.fields),
             "guard": f"{module.base.upper()}_H", "header": f"{module.base}.h",
             "module_doc": module.doc, "uses_sign": uses(programs, sp.sign),
             "math_functions": math_functions}

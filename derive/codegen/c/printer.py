@@ -28,12 +28,17 @@ class CPrinter(BranchPrinting, C99CodePrinter):
         return f"(({condition}) ? {value} : {otherwise})"
 
     def _print_Symbol(self, expr):
-        return expr.name
+        return self.print_symbol(expr)
+
+    def cast_to_real(self, text: str) -> str:
+        return f"(({self.helper}_real){text})"
 
     def _print_Float(self, expr):
         return f"{self.macro}_R({float_literal(expr)})"
 
     def _print_Integer(self, expr):
+        if self.integer_context:
+            return str(int(expr))
         return f"{self.macro}_R({float_literal(int(expr))})"
 
     def _print_Rational(self, expr):

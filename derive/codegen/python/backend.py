@@ -5,6 +5,7 @@ from __future__ import annotations
 import sympy as sp
 
 from ..module import Module, describe, free_names, has_state, wrap
+from ..printing import integer_temporaries, is_integer_valued
 from ..program import Program
 from .printer import PythonPrinter
 
@@ -26,10 +27,11 @@ def _unpack(arg, used: set[str]) -> list[str]:
         if all(n == "_" for n in names):
             continue
         value = f'{arg.name}["{f.name}"]'
+        convert, many = ("int", "_ints") if f.kind == "int" else ("float", "_floats")
         if f.shape == ():
-            lines.append(f"{names[0]} = float({value})")
+            lines.append(f"{names[0]} = {convert}({value})")
         else:
-            lines.append(f"{', '.join(names)}{',' if len(names) == 1 else ''} = _floats({(arg.name + '.' + f.name)!r}, {value}, {f.size})")
+            lines.append(f"{', '.join(names)}{',' if len(names) == 1 else ''} = {many}({(arg.name + '.' + f.name)!r}, {value}, {f.size})")
     return lines
 
 
@@ -54,10 +56,21 @@ def _value(arg, printed: list[str]) -> str:
     return f"np.array({_nested(printed, arg.shape)})"
 
 
+def _element(py: PythonPrinter, field, expr) -> str:
+    """An output element: integer fields in integer arithmetic (int() of a real value)."""
+    expr = sp.sympify(expr)
+    if field is None or field.kind != "int":
+        return py.doprint_real(expr)
+    if is_integer_valued(expr, py.int_symbols):
+        return py.doprint_integer(expr)
+    return f"int({py.doprint_real(expr)})"
+
+
 def function_context(program: Program, py: PythonPrinter) -> dict:
     spec = program.spec
     used = free_names(program)
-    outputs = [_value(arg, [py.doprint(sp.sympify(e)) for e in exprs])
+    py.int_symbols = integer_temporaries(spec.inputs, program.temporaries)
+    outputs = [_value(arg, [_element(py, f, e) for (f, _), e in zip(arg.elements(), exprs)])
                for arg, exprs in zip(spec.outputs, program.outputs)]
     return {
         "name": spec.name,
@@ -69,7 +82,9 @@ def function_context(program: Program, py: PythonPrinter) -> dict:
         "py_return": ", ".join(outputs),
         "batchable": all(not a.fields and a.shape != () for a in spec.inputs) and bool(spec.inputs),
         "py_batch_test": " or ".join(f"np.ndim({a.name}) > 1" for a in spec.inputs),
-        "temporaries": [{"symbol": s.name, "py": py.doprint(e)} for s, e in program.temporaries],
+        "temporaries": [{"symbol": s.name,
+                         "py": py.doprint_integer(e) if s in py.int_symbols else py.doprint_real(e)}
+                        for s, e in program.temporaries],
     }
 
 
@@ -94,4 +109,5 @@ def context(module: Module) -> dict:
     exports = [repr(name) for name in ["DOF"] + (["LAWS"] if laws else []) + [c["name"] for c in constants]
                + [f["name"] for f in functions]]
     return {"dof": module.dof, "module_doc": module.doc, "safe_trig": safe_trig,
-            "functions": functions, "laws": laws, "constants": constants, "exports": exports}
+            "functions": functions, "laws": laws, "constants": constants, "exports": exports,
+            "uses_int": any(f.kind == "int" for p in module.programs for a in p.spec.inputs for f in a.fields)}

@@ -26,13 +26,17 @@ class PythonPrinter(BranchPrinting, PythonCodePrinter):
         return f"({value} if {condition} else {otherwise})"
 
     def _print_Symbol(self, expr):
-        return expr.name
+        return self.print_symbol(expr)
+
+    @staticmethod
+    def cast_to_real(text: str) -> str:
+        return text     # Python converts an int exactly where it meets a float (|x| < 2^53)
 
     def _print_Float(self, expr):
         return float_literal(expr)
 
     def _print_Integer(self, expr):
-        return float_literal(int(expr))
+        return str(int(expr)) if self.integer_context else float_literal(int(expr))
 
     def _print_Rational(self, expr):
         return float_literal(expr.p / expr.q)
