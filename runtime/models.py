@@ -51,11 +51,14 @@ class RobotFiles:
 
 def generated_folder() -> Path:
     """$TALON_GENERATED if set; else generated/ in the current folder, where `derive` writes
-    by default (an installed Talon); else the source tree's generated/ (read at each call)."""
+    by default; else the source tree's generated/ when running from a checkout; else the
+    current folder's generated/ again, so that an error names the folder `derive` would
+    write (never one inside site-packages).  Read at each call."""
     if "TALON_GENERATED" in os.environ:
         return Path(os.environ["TALON_GENERATED"])
     here = Path.cwd() / "generated"
-    return here if here.is_dir() else ROOT / "generated"
+    checkout = ROOT / "generated"
+    return checkout if not here.is_dir() and checkout.is_dir() else here
 
 
 def embedded(name: str) -> RobotFiles:

@@ -66,8 +66,9 @@ def robot_files(study: Study, name: str, where: str) -> RobotFiles:
     if is_embedded(name):
         robot = embedded(name)
         if not robot.model(".py").exists():
-            raise StudyFileError(study.source, where, f"{robot.folder} does not exist: run `derive` in this "
-                                 "folder (it writes generated/<name>/), or set TALON_GENERATED")
+            raise StudyFileError(study.source, where, f"the generated code of {name} is not in {robot.folder}: "
+                                 f"run `derive` in {Path.cwd()} (it writes generated/{name}/), or set "
+                                 "TALON_GENERATED to a generated/ folder")
         return robot
     path = study.path(name)
     if not path.is_file():

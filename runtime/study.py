@@ -324,7 +324,7 @@ STUDY_FIELDS = tuple(_STUDY)
 def disturbances(study: Study, changes: dict | None = None) -> Disturbances:
     """The study's disturbances (with a variant's changes) as the loop's Disturbances."""
     given = {**study.disturbances, **(changes or {})}
-    out = {}
+    out = {"torque_noise_std": 0.0}            # a study without disturbances has none
     for key, value in given.items():
         if key == "wind":
             out.update(wind_constant=_tuple(value.get("constant", ())),
