@@ -44,6 +44,7 @@ class Derived:
     laws: list[tuple]                       # (name, label, title, in_paper) per law
     gain_sets: dict = field(default_factory=dict)
     input_gain_range: dict = field(default_factory=dict)
+    tunable: dict = field(default_factory=dict)            # TUNABLE: law -> field -> bounds
     warnings: list[str] = field(default_factory=list)
 
 
@@ -92,6 +93,7 @@ def derive_all(robot: Robot, progress=lambda message: None, controllers=None) ->
         design = gains.design(ranges, limits, DEFAULT_SAMPLE_TIME)
         derived.gain_sets = gains.gain_sets([law for _, law in wrapped], design)
         derived.input_gain_range = gains.input_gain_range(ranges)
+        derived.tunable = registry.tunable_bounds([entry for entry, _ in wrapped], derived.gain_sets["robot"])
         derived.warnings = gains.input_gain_warnings(robot.name, derived.gain_sets, ranges)
         timings["gains"] = time.perf_counter() - t
         control = []
@@ -107,7 +109,8 @@ def run(robot: Robot, progress=lambda message: None, controllers=None) -> Result
     """controllers: law names to generate (None: every registered law)."""
     d = derive_all(robot, progress, controllers)
     progress("writing code")
-    constants = (("GAIN_SETS", d.gain_sets), ("INPUT_GAIN_RANGE", d.input_gain_range)) if d.laws else ()
+    constants = (("GAIN_SETS", d.gain_sets), ("INPUT_GAIN_RANGE", d.input_gain_range),
+                 ("TUNABLE", d.tunable)) if d.laws else ()
     modules = [Module(robot.name, "model", f"dynamics and kinematics of {robot.name}", tuple(d.programs), robot.dof)]
     if d.laws:
         modules.append(Module(robot.name, "control", f"controllers of {robot.name}", tuple(d.control_programs),
