@@ -58,8 +58,9 @@ def test_input_gain_range_is_diag_minv_over_the_joint_box_by_pinocchio(generated
     G = np.array([np.abs(reference.gravity_torque(q)) for q in grid])
     info = control.INPUT_GAIN_RANGE
     assert info["grid_points_per_joint"] == k and k % 2 == 1
-    np.testing.assert_allclose(info["diag_Minv_min"], g.min(axis=0), rtol=1e-10)
-    np.testing.assert_allclose(info["diag_Minv_max"], g.max(axis=0), rtol=1e-10)
+    # written to 10 significant digits (byte-identical files across libm and LAPACK builds)
+    np.testing.assert_allclose(info["diag_Minv_min"], g.min(axis=0), rtol=1e-9)
+    np.testing.assert_allclose(info["diag_Minv_max"], g.max(axis=0), rtol=1e-9)
     ranges = robot_ranges(generated)
     np.testing.assert_allclose(ranges.gravity_max, G.max(axis=0), rtol=1e-10)
     assert "sqrt(g_min_i g_max_i)" in info["rule"]
@@ -115,16 +116,16 @@ def test_robot_set_follows_the_stated_rule(chain3):
     assert np.all(headroom > 0.5 * limits), "chain3's gravity leaves most of each limit"
     robot = control.GAIN_SETS["robot"]
     wc = np.minimum(np.sqrt(b0 * headroom / E), gains.W_CAP / dt)
-    np.testing.assert_allclose(robot["ladrc"]["b0"], b0, rtol=1e-12)
-    np.testing.assert_allclose(robot["bfasmc_nn"]["delta_m"], 1 / b0, rtol=1e-12)
-    np.testing.assert_allclose(robot["ladrc"]["wc"], wc, rtol=1e-12)
-    np.testing.assert_allclose(robot["ladrc"]["wo"], gains.OBSERVER_RATIO * wc, rtol=1e-12)
-    np.testing.assert_allclose(robot["fntsmc_leso"]["k1"], wc ** 2 / 2, rtol=1e-12)
+    np.testing.assert_allclose(robot["ladrc"]["b0"], b0, rtol=1e-9)
+    np.testing.assert_allclose(robot["bfasmc_nn"]["delta_m"], 1 / b0, rtol=1e-9)
+    np.testing.assert_allclose(robot["ladrc"]["wc"], wc, rtol=1e-9)
+    np.testing.assert_allclose(robot["ladrc"]["wo"], gains.OBSERVER_RATIO * wc, rtol=1e-9)
+    np.testing.assert_allclose(robot["fntsmc_leso"]["k1"], wc ** 2 / 2, rtol=1e-9)
     wn = np.sqrt(headroom / (r.diag_m_max * E))
-    np.testing.assert_allclose(robot["computed_torque"]["wn"], wn, rtol=1e-12)
-    np.testing.assert_allclose(robot["pd_gravity"]["kp"], headroom / E, rtol=1e-12)
+    np.testing.assert_allclose(robot["computed_torque"]["wn"], wn, rtol=1e-9)
+    np.testing.assert_allclose(robot["pd_gravity"]["kp"], headroom / E, rtol=1e-9)
     # the torque-valued BFASMC-NN gains scale from the paper's 2 N m arm
-    np.testing.assert_allclose(robot["bfasmc_nn"]["L"], 0.1 * limits / 2.0, rtol=1e-12)
+    np.testing.assert_allclose(robot["bfasmc_nn"]["L"], 0.1 * limits / 2.0, rtol=1e-9)
 
 
 def test_unlimited_joints_get_finite_gains():

@@ -41,6 +41,8 @@ W_CAP = 0.1 / OBSERVER_RATIO
 PAPER_TORQUE = 2.0
 #: Nominal input gain outside [g_min / WARN_FACTOR, g_max WARN_FACTOR]: derive warns.
 WARN_FACTOR = 3.0
+#: Significant digits of the computed gains and ranges written into the generated files.
+SIGNIFICANT_DIGITS = 10
 RULE = ("b0_i = sqrt(g_min_i g_max_i), delta_m_i = 1/b0_i, with [g_min_i, g_max_i] the range of "
         "(M(q)^-1)_ii over a grid of the joint-limit box")
 
@@ -192,12 +194,19 @@ def declared_set(law) -> dict:
     return {f.name: _as_value(f, f.default) for f in law.params if f.name not in SHARED_FIELDS}
 
 
+def rounded(values):
+    """Computed values to SIGNIFICANT_DIGITS: the generated files stay byte-identical across
+    machines whose libm or LAPACK differ in the last bits of sin, cos or a matrix inverse."""
+    return np.array([float(f"{x:.{SIGNIFICANT_DIGITS}g}") for x in np.ravel(values)]).reshape(np.shape(values))
+
+
 def robot_set(law, d: Design) -> dict:
     values = declared_set(law)
     rule = RULES.get(law.name)
     for name, value in (rule(d) if rule else {}).items():
         field = next(f for f in law.params if f.name == name)
-        values[name] = _as_value(field, np.broadcast_to(value, (field.size,)) if field.shape else value)
+        value = rounded(np.broadcast_to(value, (field.size,)) if field.shape else value)
+        values[name] = _as_value(field, value)
     return values
 
 
@@ -208,8 +217,8 @@ def gain_sets(laws, d: Design) -> dict:
 
 
 def input_gain_range(ranges: RobotRanges) -> dict:
-    return {"diag_Minv_min": [float(x) for x in ranges.diag_minv_min],
-            "diag_Minv_max": [float(x) for x in ranges.diag_minv_max],
+    return {"diag_Minv_min": [float(x) for x in rounded(ranges.diag_minv_min)],
+            "diag_Minv_max": [float(x) for x in rounded(ranges.diag_minv_max)],
             "grid_points_per_joint": int(ranges.points_per_joint), "rule": RULE}
 
 
