@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 from .codegen.module import Module
@@ -20,6 +21,8 @@ from .mechanics.model import model_specs
 # Default control period of the generated controllers: LADRC with omega_c = 1000 needs about
 # 1e-4 s (docs/controllers.md); every controller shares it so that they compare fairly.
 DEFAULT_SAMPLE_TIME = 1e-4
+# derive's progress messages (one line each), e.g. print; quiet by default.
+Progress = Callable[[str], None]
 # Stand-in for an unlimited joint's torque limit (a literal the C can hold in float).
 UNLIMITED_TORQUE = 1e30
 
@@ -58,7 +61,7 @@ def _lower_all(specs, graph, progress, timings) -> list[Program]:
     return programs
 
 
-def derive_model(robot: Robot, progress=lambda message: None) -> tuple[list[Program], dict]:
+def derive_model(robot: Robot, progress: Progress = lambda message: None) -> tuple[list[Program], dict[str, float]]:
     """Derive and lower every model function; returns the programs and the timings."""
     derived = derive_all(robot, progress, controllers=())
     return derived.programs, derived.timings
@@ -68,7 +71,8 @@ def torque_limits(robot: Robot) -> list[float]:
     return [j.limits.torque if math.isfinite(j.limits.torque) else UNLIMITED_TORQUE for j in robot.joints]
 
 
-def derive_all(robot: Robot, progress=lambda message: None, controllers=None) -> Derived:
+def derive_all(robot: Robot, progress: Progress = lambda message: None,
+               controllers: Sequence[str] | None = None) -> Derived:
     """Model and controller programs, derived on one graph so they share intermediates.
     controllers: law names (registry order is kept), None for every registered law."""
     timings = {}
@@ -105,7 +109,8 @@ def derive_all(robot: Robot, progress=lambda message: None, controllers=None) ->
     return derived
 
 
-def run(robot: Robot, progress=lambda message: None, controllers=None) -> Result:
+def run(robot: Robot, progress: Progress = lambda message: None,
+        controllers: Sequence[str] | None = None) -> Result:
     """controllers: law names to generate (None: every registered law)."""
     d = derive_all(robot, progress, controllers)
     progress("writing code")

@@ -58,19 +58,15 @@ def test_the_version_has_one_source():
     assert talon_robotics.runtime.__version__ is talon_robotics.__version__
 
 
-@pytest.mark.parametrize("command", ["derive", "simulate"])
+@pytest.mark.parametrize("command", sorted(PYPROJECT["project"]["scripts"]))
 def test_every_console_script_prints_the_version(command):
-    assert command in PYPROJECT["project"]["scripts"]
-    module = PYPROJECT["project"]["scripts"][command].split(":")[0].rsplit(".", 1)[0]
-    done = subprocess.run([sys.executable, "-m", module, "--version"], capture_output=True, text=True,
-                          timeout=120)
+    """`COMMAND --version` through the console script's entry point, as pyproject.toml names it."""
+    module, function = PYPROJECT["project"]["scripts"][command].split(":")
+    code = f"import sys; from {module} import {function} as main; sys.argv = [{command!r}, '--version']; sys.exit(main())"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.strip() == f"{command} {talon_robotics.__version__}"
-
-
-def test_every_console_script_is_tested_here():
-    assert set(PYPROJECT["project"]["scripts"]) == {"derive", "simulate"}, \
-        "a new console script: add it to test_every_console_script_prints_the_version"
+    words = done.stdout.split()
+    assert words[0] == command and words[-1] == talon_robotics.__version__, done.stdout
 
 
 @pytest.mark.parametrize("package", SETUPTOOLS["packages"])

@@ -63,8 +63,9 @@ def render_module(module: Module, robot_file: str, sha256: str) -> dict[str, str
     return files
 
 
-def write_files(files: dict[str, bytes | str], out_dir: Path) -> None:
+def write_files(files: dict[str, bytes | str], out_dir: str | os.PathLike[str]) -> None:
     """Write every file atomically (temporary file in the same folder, then rename)."""
+    out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     for filename, content in sorted(files.items()):
         data = content.encode() if isinstance(content, str) else content

@@ -3,9 +3,12 @@ same expressions as the C and the Python), plus derivatives: Jacobians of forwar
 dynamics and the linearisation (A, B) of the forward dynamics."""
 from __future__ import annotations
 
+import os
+
 import casadi as ca
 import sympy as sp
 
+from ..module import Module
 from ..program import Program
 
 _UNARY = {sp.sin: ca.sin, sp.cos: ca.cos, sp.tan: ca.tan, sp.asin: ca.asin, sp.acos: ca.acos,
@@ -126,7 +129,7 @@ def serialize(name: str, functions: list[ca.Function]) -> str:
     return serializer.encode()
 
 
-def load(path) -> dict[str, ca.Function]:
+def load(path: str | os.PathLike[str]) -> dict[str, ca.Function]:
     """Functions saved by `derive` (<name>_model.casadi), keyed by their short name
     ("mass_matrix", "linearization", ...)."""
     with open(path) as handle:
@@ -135,7 +138,7 @@ def load(path) -> dict[str, ca.Function]:
     return {f.name()[len(name) + 1:]: f for f in deserializer.unpack()}
 
 
-def render(module) -> dict[str, str]:
+def render(module: Module) -> dict[str, str]:
     """The CasADi file of a model module (<name>_model.casadi); controllers have none."""
     functions = model_functions(module.robot, list(module.programs))
     return {f"{module.base}.casadi": serialize(module.robot, functions)}

@@ -56,6 +56,38 @@ def _value(arg, printed: list[str]) -> str:
     return f"np.array({_nested(printed, arg.shape)})"
 
 
+# Type hints of the generated functions (the module has `from __future__ import annotations`,
+# so they cost nothing at call time).  Inputs are read-only: any array-like, and any mapping
+# for a record (so a state returned by X_step type-checks as the next call's input), of Any
+# because its scalar fields go through float(), which a type checker refuses an ArrayLike.
+_SIGNATURE_WIDTH = 100
+
+
+def _input_hint(arg) -> str:
+    if arg.fields:
+        return "Mapping[str, Any]"
+    return "float" if arg.shape == () else "ArrayLike"
+
+
+def _output_hint(arg, batchable: bool) -> str:
+    if arg.fields:
+        return "dict[str, float | np.ndarray]"
+    if arg.shape == ():
+        return "float | np.ndarray" if batchable else "float"
+    return "np.ndarray"
+
+
+def _signature(spec, batchable: bool) -> str:
+    """`name(a: T, ...) -> R`, one parameter a line when it would be too long for one."""
+    parameters = [f"{a.name}: {_input_hint(a)}" for a in spec.inputs]
+    outputs = [_output_hint(a, batchable) for a in spec.outputs]
+    returns = outputs[0] if len(outputs) == 1 else f"tuple[{', '.join(outputs)}]"
+    line = f"{spec.name}({', '.join(parameters)}) -> {returns}"
+    if len(line) + len("def :") <= _SIGNATURE_WIDTH:
+        return line
+    return f"{spec.name}(\n" + "".join(f"    {p},\n" for p in parameters) + f") -> {returns}"
+
+
 def _element(py: PythonPrinter, field, expr) -> str:
     """An output element: integer fields in integer arithmetic (int() of a real value)."""
     expr = sp.sympify(expr)
@@ -72,15 +104,17 @@ def function_context(program: Program, py: PythonPrinter) -> dict:
     py.int_symbols = integer_temporaries(spec.inputs, program.temporaries)
     outputs = [_value(arg, [_element(py, f, e) for (f, _), e in zip(arg.elements(), exprs)])
                for arg, exprs in zip(spec.outputs, program.outputs)]
+    batchable = all(not a.fields and a.shape != () for a in spec.inputs) and bool(spec.inputs)
     return {
         "name": spec.name,
         "doc_lines": wrap(spec.doc),
         "inputs": [describe(a) for a in spec.inputs],
         "outputs": [describe(a) for a in spec.outputs],
         "py_parameters": ", ".join(a.name for a in spec.inputs),
+        "py_signature": _signature(spec, batchable),
         "py_unpack": [line for a in spec.inputs for line in _unpack(a, used)],
         "py_return": ", ".join(outputs),
-        "batchable": all(not a.fields and a.shape != () for a in spec.inputs) and bool(spec.inputs),
+        "batchable": batchable,
         "py_batch_test": " or ".join(f"np.ndim({a.name}) > 1" for a in spec.inputs),
         "temporaries": [{"symbol": s.name,
                          "py": py.doprint_integer(e) if s in py.int_symbols else py.doprint_real(e)}
