@@ -10,6 +10,7 @@ from .codegen.render import write_files
 from .control import registry
 from .control.law import LawError
 from .input.robot import EMBEDDED_ROBOTS, RobotFileError, load_robot
+from .input.urdf import load_urdf
 from .pipeline import run
 
 
@@ -20,13 +21,21 @@ def parser() -> argparse.ArgumentParser:
                     "write them as C, Python and CasADi code.")
     embedded = ", ".join(p.name for p in EMBEDDED_ROBOTS)
     p.add_argument("robots", nargs="*", type=Path, metavar="ROBOT.yaml",
-                   help=f"robot files (YAML). Default: the embedded paper arm ({embedded})")
+                   help=f"robot files (YAML, or URDF: *.urdf). Default: the embedded paper arm ({embedded})")
     p.add_argument("--out", type=Path, default=None,
                    help="output folder: for one robot the folder itself, for several DIR/<name>/ "
                         "(default: generated/<name>/ under the current folder)")
     p.add_argument("--controllers", default=None, metavar="NAME,NAME",
                    help="comma-separated controllers to generate (default: all: "
                         f"{', '.join(e.name for e in registry.laws())})")
+    urdf = p.add_argument_group("URDF input (ROBOT.urdf)")
+    urdf.add_argument("--base", metavar="LINK", help="base link of the chain (default: the root)")
+    urdf.add_argument("--tip", metavar="LINK", help="tip link (default: the single leaf)")
+    urdf.add_argument("--name", help="robot name (default: the URDF's, made a C identifier)")
+    urdf.add_argument("--gravity", nargs=3, type=float, metavar=("GX", "GY", "GZ"),
+                      help="gravity in the base link frame (default: 0 0 -9.81)")
+    urdf.add_argument("--inertia-check", choices=("error", "warn"), default="error",
+                      help="non-physical inertias: reject (default) or warn and keep")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     p.add_argument("--version", action="version", version=f"derive {__version__}")
     return p
@@ -41,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
                                                                       file=sys.stderr, flush=True))
     try:   # every file and name is validated before anything is written
         controllers = selected_controllers(args.controllers)
-        robots = [load_robot(path) for path in paths]
+        robots = [load_any(path, args, cli) for path in paths]
     except (RobotFileError, LawError) as error:
         print(f"derive: error: {error}", file=sys.stderr)
         return 2
@@ -54,6 +63,21 @@ def main(argv: list[str] | None = None) -> int:
             print(f"derive: error: cannot write {out_dir}: {error.strerror or error}", file=sys.stderr)
             return 1
     return 0
+
+
+URDF_OPTIONS = ("base", "tip", "name", "gravity")
+
+
+def load_any(path: Path, args, cli):
+    """A robot file, or a URDF (by its suffix) with the URDF options."""
+    if path.suffix.lower() == ".urdf":
+        return load_urdf(path, base=args.base, tip=args.tip, name=args.name, gravity=args.gravity,
+                         inertia_check=args.inertia_check)
+    given = [f"--{o}" for o in URDF_OPTIONS if getattr(args, o) is not None]
+    if given or args.inertia_check != "error":
+        cli.error(f"{', '.join(given) or '--inertia-check'} apply to a .urdf file only "
+                  "(a robot file says base, tip, name, gravity, inertia_check itself)")
+    return load_robot(path)
 
 
 def selected_controllers(text: str | None) -> list[str] | None:
@@ -74,7 +98,11 @@ def selected_controllers(text: str | None) -> list[str] | None:
 
 
 def derive_one(path: Path, robot, out_dir: Path, say, warn=lambda line: None, controllers=None) -> None:
-    say(f"derive: {robot.name} ({robot.dof} joints, {robot.dh} DH) from {path}")
+    say(f"derive: {robot.name} ({robot.dof} joints, {robot.convention}) from {path}")
+    for line in robot.notes:
+        say(f"  {line}")
+    for line in robot.warnings:
+        warn(line)
     result = run(robot, progress=lambda message: say(f"  ... {message}"), controllers=controllers)
     for line in result.warnings:
         warn(line)

@@ -9,13 +9,14 @@ centre of mass, in the axes of frame i.
 from __future__ import annotations
 
 import ast
+import contextvars
 import difflib
 import hashlib
 import keyword
 import math
 import operator
 import re
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -47,9 +48,14 @@ class Limits:
     torque: float = float("inf")                               # N m
 
 
+JOINT_TYPES = ("revolute", "prismatic")
+
+
 @dataclass(frozen=True)
 class Joint:
-    """One revolute joint and the link it drives (DH row plus inertial parameters)."""
+    """One joint and the link it drives (DH row plus inertial parameters).  A revolute
+    joint turns by q + offset about z; a prismatic one slides by q + offset along z (the
+    variable adds to d) at the constant angle theta."""
     a: float
     alpha: float
     d: float
@@ -59,6 +65,8 @@ class Joint:
     inertia: Mat3          # about the COM, axes of frame i, symmetric 3x3
     friction: Friction = Friction()
     limits: Limits = Limits()
+    type: str = "revolute"
+    theta: float = 0.0     # prismatic only: the constant joint angle
 
 
 @dataclass(frozen=True)
@@ -77,13 +85,20 @@ class BasePose:
 @dataclass(frozen=True)
 class Robot:
     name: str                     # a C identifier; prefixes every generated symbol
-    dh: str                       # "standard" | "modified"
+    dh: str                       # "standard" | "modified" | "urdf" (geometry in `path`)
     gravity: Vec3                 # m/s^2, base frame
-    joints: tuple[Joint, ...]
+    joints: tuple                 # the movable joints, base to tip (Joint, or UrdfJoint)
     payload: Payload = Payload()
     base: BasePose = BasePose()
     source: str = "<memory>"      # file it came from (for messages and the generated preamble)
     source_sha256: str = ""       # hash of the file's bytes, written into generated code
+    path: tuple = ()              # URDF: every joint base link -> tip link, fixed ones included
+    notes: tuple[str, ...] = ()   # one-line remarks for the user (e.g. which joints were locked)
+    warnings: tuple[str, ...] = ()   # accepted problems (inertia_check: warn)
+
+    @property
+    def convention(self) -> str:
+        return "URDF" if self.dh == "urdf" else f"{self.dh} DH"
 
     @property
     def dof(self) -> int:
@@ -100,11 +115,18 @@ EMBEDDED_ROBOTS = (DEFAULT_ROBOT, DEFAULT_ROBOT.with_name("paper_arm_table1.yaml
 
 
 def load_robot(path: str | Path) -> Robot:
-    """Read, hash and validate a robot file; any problem is a RobotFileError."""
+    """Read, hash and validate a robot file (YAML, or a URDF by its .urdf suffix, with the
+    defaults of :func:`derive.input.urdf.load_urdf`); any problem is a RobotFileError."""
+    if Path(path).suffix.lower() == ".urdf":
+        from .urdf import load_urdf
+        return load_urdf(path)
     try:
         raw = Path(path).read_bytes()
     except OSError as exc:
         raise RobotFileError(path, "", f"cannot read the file: {exc.strerror or exc}") from None
+    if raw.lstrip()[:1] == b"<":
+        raise RobotFileError(path, "", "this is XML, not a YAML robot file; a URDF must be named "
+                                       "*.urdf (or referenced from a robot file as `urdf: FILE`)")
     try:
         data = yaml.safe_load(raw)
     except yaml.YAMLError as exc:
@@ -115,10 +137,36 @@ def load_robot(path: str | Path) -> Robot:
 def parse_robot(data: object, source: str = "<memory>", sha256: str = "") -> Robot:
     """Validate an already parsed robot file (a mapping) and build the Robot."""
     try:
-        return _record(Robot, data, "", _ROBOT, _ROBOT_REQUIRED,
-                       {"source": source, "source_sha256": sha256})
+        if isinstance(data, dict) and "urdf" in data:
+            return _urdf_robot(data, source, sha256)
+        warnings: list[str] = []
+        token = _INERTIA_WARNINGS.set(warnings if _inertia_check(data) == "warn" else None)
+        try:
+            robot = _record(Robot, {k: v for k, v in data.items() if k != "inertia_check"}
+                            if isinstance(data, dict) else data, "", _ROBOT, _ROBOT_REQUIRED,
+                            {"source": source, "source_sha256": sha256})
+        finally:
+            _INERTIA_WARNINGS.reset(token)
+        return replace(robot, warnings=tuple(warnings))
     except _Invalid as exc:
         raise RobotFileError(source, exc.field, exc.message) from None
+
+
+# inertia_check: warn collects the non-realisable inertias here instead of rejecting them
+_INERTIA_WARNINGS: contextvars.ContextVar = contextvars.ContextVar("inertia_warnings", default=None)
+INERTIA_CHECKS = ("error", "warn")
+
+
+def _inertia_check(data: object) -> str:
+    value = data.get("inertia_check", "error") if isinstance(data, dict) else "error"
+    if value not in INERTIA_CHECKS:
+        raise _Invalid("inertia_check", f"expected 'error' or 'warn', got {_found(value)}")
+    return value
+
+
+def _clip(text: str, limit: int = 200) -> str:
+    """At most `limit` characters of a value in a message (never a whole file)."""
+    return text if len(text) <= limit else text[:limit] + f"... ({len(text)} characters)"
 
 
 class _Invalid(Exception):
@@ -148,7 +196,7 @@ def _found(value: object) -> str:
         return "a mapping"
     if isinstance(value, list):
         return f"a list of {len(value)} item{'' if len(value) == 1 else 's'}" if value else "an empty list"
-    return repr(value)
+    return _clip(repr(value))
 
 
 # --- Numbers: literals or small expressions such as "pi/2" -------------------------------
@@ -183,15 +231,15 @@ def _number(value: object, field: str, *, finite: bool = True) -> float:
         x = _evaluate(ast.parse(value.strip(), mode="eval").body) if isinstance(value, str) \
             else float(value)
     except (SyntaxError, ValueError, RecursionError):
-        raise _Invalid(field, f"expected a number, got {value!r}") from None
+        raise _Invalid(field, f"expected a number, got {_found(value)}") from None
     except OverflowError:
-        raise _Invalid(field, f"cannot evaluate {value!r}: the result is too large") from None
+        raise _Invalid(field, f"cannot evaluate {_found(value)}: the result is too large") from None
     except ArithmeticError as exc:
-        raise _Invalid(field, f"cannot evaluate {value!r}: {exc}") from None
+        raise _Invalid(field, f"cannot evaluate {_found(value)}: {exc}") from None
     if math.isnan(x):
-        raise _Invalid(field, f"expected a number, got {value!r}")
+        raise _Invalid(field, f"expected a number, got {_found(value)}")
     if finite and math.isinf(x):
-        raise _Invalid(field, f"expected a finite number, got {value!r}")
+        raise _Invalid(field, f"expected a finite number, got {_found(value)}")
     return x
 
 
@@ -240,7 +288,13 @@ def _inertia(value: object, field: str) -> Mat3:
     else:
         raise _Invalid(field, "expected 6 numbers [Ixx, Iyy, Izz, Ixy, Iyz, Ixz] or a 3x3 "
                               f"matrix, got {_found(value)}")
-    _check_realisable(m, field)
+    try:
+        _check_realisable(m, field)
+    except _Invalid as exc:
+        warnings = _INERTIA_WARNINGS.get()
+        if warnings is None:
+            raise
+        warnings.append(f"{exc.field}: {exc.message} (kept: inertia_check is warn)")
     return tuple(tuple(float(x) for x in row) for row in m)
 
 
@@ -327,8 +381,21 @@ def _record(cls: type, value: object, field: str, parsers: dict,
 def _joints(value: object, field: str) -> tuple[Joint, ...]:
     if not isinstance(value, list) or not value:
         raise _Invalid(field, f"expected a non-empty list of joints, got {_found(value)}")
-    return tuple(_record(Joint, j, f"{field}[{i}]", _JOINT, _JOINT_REQUIRED, {"offset": 0.0})
-                 for i, j in enumerate(value))
+    return tuple(_joint(j, f"{field}[{i}]") for i, j in enumerate(value))
+
+
+def _joint(value: object, field: str) -> Joint:
+    joint = _record(Joint, value, field, _JOINT, _JOINT_REQUIRED, {"offset": 0.0})
+    if joint.type == "revolute" and "theta" in value:
+        raise _Invalid(_join(field, "theta"), "a constant angle is for prismatic joints only; "
+                                              "a revolute joint turns by q + offset")
+    return joint
+
+
+def _joint_type(value: object, field: str) -> str:
+    if value not in JOINT_TYPES:
+        raise _Invalid(field, f"unknown joint type {_found(value)}; expected 'revolute' or 'prismatic'")
+    return value
 
 
 def _friction(value: object, field: str) -> Friction:
@@ -354,8 +421,74 @@ def _names(cls: type) -> list[str]:
 # The schema: key -> parser; dict order is the order messages list the fields in.
 _JOINT = {"a": _number, "alpha": _number, "d": _number, "offset": _number,
           "mass": _nonnegative, "com": _vector, "inertia": _inertia,
-          "friction": _friction, "limits": _limits}
+          "friction": _friction, "limits": _limits, "type": _joint_type, "theta": _number}
 _JOINT_REQUIRED = ("a", "alpha", "d", "mass", "com", "inertia")
 _ROBOT = {"name": _name, "dh": _dh, "gravity": _vector, "base": _base, "joints": _joints,
           "payload": _payload}
 _ROBOT_REQUIRED = ("name", "dh", "gravity", "joints")
+
+
+# --- A robot file that points at a URDF ----------------------------------------------------
+
+def _link_name(value: object, field: str) -> str:
+    if not isinstance(value, str) or not value:
+        raise _Invalid(field, f"expected a link name, got {_found(value)}")
+    return value
+
+
+def _joint_overrides(parser):
+    """A mapping URDF joint name -> override (friction or limits)."""
+    def parse(value: object, field: str) -> dict:
+        if not isinstance(value, dict):
+            raise _Invalid(field, f"expected a mapping of joint names, got {_found(value)}")
+        return {str(k): parser(v, _join(field, str(k))) for k, v in value.items()}
+    return parse
+
+
+_URDF_ROBOT = {"urdf": _link_name, "name": _name, "base": None, "tip": _link_name,
+               "gravity": _vector, "payload": _payload, "friction": _joint_overrides(_friction),
+               "limits": _joint_overrides(_limits), "inertia_check": None}
+
+
+def _urdf_robot(data: dict, source: str, sha256: str) -> Robot:
+    """`urdf: FILE` (relative to the robot file) with base (a link name, or a mapping with
+    link, position, rpy), tip, name, gravity, payload, friction and limits per joint name,
+    inertia_check."""
+    from .urdf import load_urdf
+    _fields(data, "", _URDF_ROBOT, ("urdf",))
+    urdf_path = Path(source).parent / _link_name(data["urdf"], "urdf")
+    base_link, pose = _urdf_base(data.get("base"))
+    parsed = {k: _URDF_ROBOT[k](v, k) for k, v in data.items() if k not in ("base", "inertia_check", "urdf")}
+    if not urdf_path.is_file():
+        raise _Invalid("urdf", f"no such file {_clip(str(urdf_path))!r}")
+    raw = urdf_path.read_bytes()
+    try:
+        robot = load_urdf(urdf_path, base=base_link, tip=parsed.get("tip"), name=parsed.get("name"),
+                          gravity=parsed.get("gravity"), inertia_check=_inertia_check(data),
+                          source=source, sha256=hashlib.sha256(sha256.encode() + raw).hexdigest())
+    except RobotFileError as exc:
+        raise _Invalid("urdf", f"{exc.path}: {exc.field + ': ' if exc.field else ''}{exc.message}") from None
+    by_name = {j.name: j for j in robot.path}
+    for key in ("friction", "limits"):
+        for joint_name in parsed.get(key, {}):
+            if joint_name not in by_name or by_name[joint_name].type == "fixed":
+                movable = ", ".join(j.name for j in robot.joints)
+                raise _Invalid(f"{key}.{joint_name}", f"not a movable joint on the path (expected one of {_clip(movable)})")
+    def overridden(j):
+        return replace(j, friction=parsed.get("friction", {}).get(j.name, j.friction),
+                       limits=parsed.get("limits", {}).get(j.name, j.limits))
+    path = tuple(overridden(j) for j in robot.path)
+    return replace(robot, path=path, joints=tuple(j for j in path if j.type != "fixed"),
+                   payload=parsed.get("payload", Payload()), base=pose)
+
+
+def _urdf_base(value: object) -> tuple:
+    if value is None:
+        return None, BasePose()
+    if isinstance(value, str):
+        return _link_name(value, "base"), BasePose()
+    given = _fields(value, "base", {"link": _link_name, "position": _vector, "rpy": _vector}, ())
+    link = _link_name(given["link"], "base.link") if "link" in given else None
+    pose = _record(BasePose, {k: v for k, v in given.items() if k != "link"}, "base",
+                   dict.fromkeys(_names(BasePose), _vector))
+    return link, pose

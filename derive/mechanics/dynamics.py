@@ -1,5 +1,5 @@
-"""Rigid-body dynamics of a serial revolute chain: M(q), C(q, dq), G(q), friction, inverse and
-forward dynamics, derived symbolically in link-local frames.
+"""Rigid-body dynamics of a serial chain of revolute and prismatic joints: M(q), C(q, dq), G(q),
+friction, inverse and forward dynamics, derived symbolically in link-local frames.
 
 The Lagrangian is the spine, made compact (Featherstone, *Rigid Body Dynamics Algorithms*,
 2008; Echeandia & Wensing, arXiv:2010.01033):
@@ -18,7 +18,10 @@ The Lagrangian is the spine, made compact (Featherstone, *Rigid Body Dynamics Al
   Identification and Control of Robots*, 2002, ch. 9 and 12).
 
 Spatial vectors are pairs of 3-vectors: motion (omega, v) and force (n, f), in the
-coordinates of the link frame they belong to.  Every entry is bound in the Graph.
+coordinates of the link frame they belong to.  Every entry is bound in the Graph.  A revolute
+joint's motion subspace is S = (z, 0), a prismatic joint's S = (0, z): the projections onto
+S (`_along_axis`) and the moves through the joint (Rz or Tz) are the only places that tell
+them apart.
 """
 from __future__ import annotations
 
@@ -40,7 +43,7 @@ from .graph import (
     sub,
     transpose,
 )
-from .kinematics import joint_trig
+from .kinematics import joint_trig, translation_z
 from .spatial import (
     Z_AXIS,
     Inertia,
@@ -56,17 +59,26 @@ from .spatial import (
     rotz_matrix,
     rotz_T,
     split_axisymmetric,
+    split_rotational,
 )
 
 
 @dataclass(frozen=True)
 class JointLink:
-    """How joint frame J_i hangs from J_{i-1}: a constant transform P, then Rz(theta_i).
-    Dynamics run in joint frames, where every joint turns about its own z axis, S_i = (z, 0):
-    constants fold into numbers, and Rz is sparse."""
+    """How joint frame J_i hangs from J_{i-1}: a constant transform P, then Rz(theta_i)
+    (revolute) or Tz(d_i) (prismatic).  Dynamics run in joint frames, where every joint
+    moves along or about its own z axis: constants fold into numbers, and Rz, Tz are sparse."""
     P: Transform
-    c: sp.Expr            # cos(theta_i)
-    s: sp.Expr            # sin(theta_i)
+    c: sp.Expr            # cos(theta_i) (revolute)
+    s: sp.Expr            # sin(theta_i) (revolute)
+    d: sp.Expr = None     # q_i + offset_i (prismatic)
+
+    @property
+    def prismatic(self) -> bool:
+        return self.d is not None
+
+
+PRISMATIC_AXIS = ([0, 0, 0], [0, 0, 1])
 
 
 def body_in_joint_frame(joint: Joint) -> Inertia:
@@ -87,9 +99,11 @@ class Dynamics:
         trig = joint_trig(graph, chain, q)
         # J_{i-1} -> J_i before the rotation: link i-1's `after`, then joint i's `before`
         afters = [None] + [j.after for j in chain.joints[:-1]]
-        self.links = [JointLink(joint.before if after is None else compose(after, joint.before), c, s)
-                      for joint, after, (s, c) in zip(chain.joints, afters, trig)]
-        self.double_angle = [(graph.let(1 - 2 * s * s), graph.let(2 * s * c)) for s, c in trig]
+        self.links = [_joint_link(joint.before if after is None else compose(after, joint.before),
+                                  joint, qi, sc)
+                      for joint, after, qi, sc in zip(chain.joints, afters, q, trig)]
+        self.double_angle = [None if sc is None else (graph.let(1 - 2 * sc[0] * sc[0]), graph.let(2 * sc[0] * sc[1]))
+                             for sc in trig]
         self.bodies = [body_in_joint_frame(joint) for joint in chain.joints]
         self._composites = None
         self.grouped = self._grouped_bodies()
@@ -98,11 +112,15 @@ class Dynamics:
         """Each body with its joint-invariant part moved to the parent, tip to base (the fixed
         base drops it): zero mass, h_z and I_yy per link make every recursion cheaper (parents
         are dense anyway).  M(q) and the potential are unchanged, hence so are C (its
-        Christoffel symbols come from M alone) and G; the Pinocchio tests check all four."""
+        Christoffel symbols come from M alone) and G; the Pinocchio tests check all four.
+        Behind a prismatic joint the link never turns relative to its parent, so its whole
+        rotational inertia moves (Khalil's rule for prismatic joints: XX..ZZ to the parent;
+        with zero mass and first moment it is the same about every point); m and h stay."""
         grouped, carried = [None] * self.n, None
         for i in reversed(range(self.n)):
             body = self.bodies[i] if carried is None else plain_sum(self.bodies[i], carried)
-            grouped[i], moved = split_axisymmetric(body)
+            split = split_rotational if self.links[i].prismatic else split_axisymmetric
+            grouped[i], moved = split(body)
             carried = inertia_through(self.links[i].P, moved)
         return grouped
 
@@ -110,19 +128,36 @@ class Dynamics:
     def to_child(self, i, w, v):
         L = self.links[i]
         w, v = motion_through(L.P, w, v)
+        if L.prismatic:     # Tz(d): the origin moves by d z
+            return self.g.vec(w), self.g.vec(add(v, cross(w, [0, 0, L.d])))
         return self.g.vec(rotz_T(L.c, L.s, w)), self.g.vec(rotz_T(L.c, L.s, v))
 
     def to_parent(self, i, n, f):
         L = self.links[i]
-        n, f = self.g.vec(rotz(L.c, L.s, n)), self.g.vec(rotz(L.c, L.s, f))
+        if L.prismatic:
+            n, f = self.g.vec(add(n, cross([0, 0, L.d], f))), self.g.vec(f)
+        else:
+            n, f = self.g.vec(rotz(L.c, L.s, n)), self.g.vec(rotz(L.c, L.s, f))
         n, f = force_through(L.P, n, f)
         return self.g.vec(n), self.g.vec(f)
 
     def inertia_to_parent(self, i, I: Inertia) -> Inertia:
         L = self.links[i]
-        I = inertia_rotz(self.g, *self.double_angle[i], I, L.c, L.s)
+        if L.prismatic:
+            I = inertia_through(translation_z(L.d), I)
+            I = Inertia(I.mass, self.g.vec(I.h), self.g.mat(I.rot))
+        else:
+            I = inertia_rotz(self.g, *self.double_angle[i], I, L.c, L.s)
         I = inertia_through(L.P, I)
         return Inertia(I.mass, self.g.vec(I.h), self.g.mat(I.rot))
+
+    def axis(self, i):
+        """The motion subspace S_i in J_i: (z, 0) revolute, (0, z) prismatic."""
+        return PRISMATIC_AXIS if self.links[i].prismatic else Z_AXIS
+
+    def _along_axis(self, i, force):
+        """S_i^T F for a force (n, f) in J_i: n_z for a revolute joint, f_z for a prismatic one."""
+        return force[1][2] if self.links[i].prismatic else force[0][2]
 
     def composites(self) -> list[Inertia]:
         """Composite inertias I^C_i of links i..n, in J_i."""
@@ -145,20 +180,22 @@ class Dynamics:
     def mass_matrix(self):
         M = [[0] * self.n for _ in range(self.n)]
         for i, Ic in enumerate(self.composites()):
-            F = tuple(self.g.vec(x) for x in apply_inertia(Ic, *Z_AXIS))
-            M[i][i] = self.g.let(F[0][2])
+            F = tuple(self.g.vec(x) for x in apply_inertia(Ic, *self.axis(i)))
+            M[i][i] = self.g.let(self._along_axis(i, F))
             for j, Fj in self._up_the_chain(i, F):
-                M[i][j] = M[j][i] = self.g.let(Fj[0][2])
+                M[i][j] = M[j][i] = self.g.let(self._along_axis(j, Fj))
         return M
 
     def gravity_torque(self):
-        """G_j = z . (h^C_j x a_j) with a_j = -g in J_j: the gradient of the potential energy."""
+        """G_j = z . (h^C_j x a_j) (revolute) or m^C_j z . a_j (prismatic) with a_j = -g in J_j:
+        the gradient of the potential energy."""
         G, g_frame = [], list(self.chain.gravity)
         for j, Ic in enumerate(self.composites()):
             L = self.links[j]
-            g_frame = self.g.vec(rotz_T(L.c, L.s, matTvec(L.P.R, g_frame)))
+            g_frame = matTvec(L.P.R, g_frame)
+            g_frame = self.g.vec(g_frame if L.prismatic else rotz_T(L.c, L.s, g_frame))
             a = [-x for x in g_frame]
-            G.append(self.g.let(cross(Ic.h, a)[2]))
+            G.append(self.g.let(Ic.mass * a[2] if L.prismatic else cross(Ic.h, a)[2]))
         return G
 
     def friction_torque(self, dq):
@@ -171,9 +208,13 @@ class Dynamics:
         vel, dS = [], []
         for i in range(self.n):
             w, v = self.to_child(i, w, v)
-            w = self.g.vec(add(w, [0, 0, dq[i]]))
+            if self.links[i].prismatic:     # S = (0, z): v x S = (0, w x z)
+                v = self.g.vec(add(v, [0, 0, dq[i]]))
+                dS.append(([0, 0, 0], [w[1], -w[0], 0]))
+            else:                           # S = (z, 0): v x S = (w x z, v x z)
+                w = self.g.vec(add(w, [0, 0, dq[i]]))
+                dS.append(([w[1], -w[0], 0], [v[1], -v[0], 0]))
             vel.append((w, v))
-            dS.append(([w[1], -w[0], 0], [v[1], -v[0], 0]))
         return vel, dS
 
     def rnea(self, dq, ddq, gravity=True):
@@ -189,7 +230,7 @@ class Dynamics:
         tau = [0] * self.n
         for i in reversed(range(self.n)):
             n, f = forces[i]
-            tau[i] = g.let(n[2])
+            tau[i] = g.let(self._along_axis(i, (n, f)))
             if i > 0:
                 pn, pf = self.to_parent(i, n, f)
                 forces[i - 1] = (g.vec(add(forces[i - 1][0], pn)), g.vec(add(forces[i - 1][1], pf)))
@@ -201,9 +242,21 @@ class Dynamics:
         g, L = self.g, self.links[i]
         a = matTvec(L.P.R, add(a, matvec(self._tangential(w, dw), L.P.p)))
         w, dw = matTvec(L.P.R, w), matTvec(L.P.R, dw)
+        if L.prismatic:
+            return self._slide(L, w, dw, a, dqi, ddqi)
         a = g.vec(rotz_T(L.c, L.s, a))
         w = g.vec(add(rotz_T(L.c, L.s, w), [0, 0, dqi]))
         dw = g.vec(add(rotz_T(L.c, L.s, dw), [w[1] * dqi, -w[0] * dqi, ddqi]))
+        return w, dw, a
+
+    def _slide(self, L, w, dw, a, dqi, ddqi):
+        """Through Tz(d) of a prismatic joint: w and dw unchanged, the origin acceleration
+        a_i = a + W d z + 2 w x z dq_i + z ddq_i (W of J_i, shared with the body force)."""
+        g = self.g
+        w, dw = g.vec(w), g.vec(dw)
+        W = self._tangential(w, dw)
+        a = add(a, [W[r][2] * L.d for r in range(3)])
+        a = g.vec(add(a, [2 * w[1] * dqi, -2 * w[0] * dqi, ddqi]))
         return w, dw, a
 
     def _tangential(self, w, dw):
@@ -239,19 +292,31 @@ class Dynamics:
             B[i - 1] = self._b_sum(B[i - 1], self._b_to_parent(i, B[i]))
         C = [[0] * n for _ in range(n)]
         for j, Ic in enumerate(self.composites()):
-            B11, mom = B[j]
             isd = apply_inertia(Ic, *dS[j])
-            # F1 = I^C dS + B^C S, F2 = I^C S, F3 = B^C^T S, with S = (z, 0)
-            F1 = (g.vec(add(isd[0], [B11[0][2], B11[1][2], B11[2][2]])),
-                  g.vec(sub(isd[1], [mom[1], -mom[0], 0])))
-            F2 = tuple(g.vec(x) for x in apply_inertia(Ic, *Z_AXIS))
-            F3 = (list(B11[2]), [0, 0, 0])
-            C[j][j] = g.let(F1[0][2])
+            # F1 = I^C dS + B^C S, F2 = I^C S, F3 = B^C^T S
+            F1 = tuple(g.vec(x) for x in add_force(isd, self._b_times_axis(j, B[j])))
+            F2 = tuple(g.vec(x) for x in apply_inertia(Ic, *self.axis(j)))
+            F3 = self._b_transposed_times_axis(j, B[j])
+            C[j][j] = g.let(self._along_axis(j, F1))
             ups = zip(self._up_the_chain(j, F1), self._up_the_chain(j, F2), self._up_the_chain(j, F3))
             for (i, F1i), (_, F2i), (_, F3i) in ups:
-                C[i][j] = g.let(F1i[0][2])
-                C[j][i] = g.let(motion_dot_force(*dS[i], *F2i) + F3i[0][2])
+                C[i][j] = g.let(self._along_axis(i, F1i))
+                C[j][i] = g.let(motion_dot_force(*dS[i], *F2i) + self._along_axis(i, F3i))
         return C
+
+    def _b_times_axis(self, j, B):
+        """B S for B = [[B11, 0], [-f x, 0]]: (B11 z, -f x z) revolute, 0 prismatic."""
+        B11, mom = B
+        if self.links[j].prismatic:
+            return [0, 0, 0], [0, 0, 0]
+        return [B11[0][2], B11[1][2], B11[2][2]], [-mom[1], mom[0], 0]
+
+    def _b_transposed_times_axis(self, j, B):
+        """B^T S = ([B11^T, f x], 0) S: (row z of B11, 0) revolute, (f x z, 0) prismatic."""
+        B11, mom = B
+        if self.links[j].prismatic:
+            return [mom[1], -mom[0], 0], [0, 0, 0]
+        return list(B11[2]), [0, 0, 0]
 
     def _body_b(self, i, w, v):
         """B11 = 1/2 (w x I - I w x - (I w + h x v) x - (v h^T + h v^T - 2 v.h 1)) and f."""
@@ -271,10 +336,17 @@ class Dynamics:
         """Through Rz: B11 -> Rz B11 Rz^T, f -> Rz f; through P = (R, p):
         B11' = R B11 R^T - (R f) p^T + (p . R f) 1, f' = R f."""
         g, L = self.g, self.links[i]
-        B11, mom = g.mat(rotz_matrix(L.c, L.s, B[0])), g.vec(rotz(L.c, L.s, B[1]))
-        R, p = L.P.R, L.P.p
-        Rf = matvec(R, mom)
-        RBRt = matmul(matmul(R, B11), transpose(R))
+        if L.prismatic:     # through Tz(d): R = 1, p = d z
+            B11, mom = self._b_through(B[0], B[1], None, [0, 0, L.d])
+        else:
+            B11, mom = g.mat(rotz_matrix(L.c, L.s, B[0])), g.vec(rotz(L.c, L.s, B[1]))
+        return self._b_through(B11, mom, L.P.R, L.P.p)
+
+    def _b_through(self, B11, mom, R, p):
+        """B11' = R B11 R^T - (R f) p^T + (p . R f) 1, f' = R f (R None: the identity)."""
+        g = self.g
+        Rf = mom if R is None else matvec(R, mom)
+        RBRt = B11 if R is None else matmul(matmul(R, B11), transpose(R))
         pRf = dot(p, Rf)
         rot = [[RBRt[r][c] - Rf[r] * p[c] + (pRf if r == c else 0) for c in range(3)] for r in range(3)]
         return g.mat(rot), g.vec(Rf)
@@ -289,6 +361,17 @@ class Dynamics:
         bias = self.rnea(dq, [0] * self.n)
         rhs = [self.g.let(t - b - f) for t, b, f in zip(tau, bias, self.friction_torque(dq))]
         return ldlt_solve(self.g, self.mass_matrix(), rhs)
+
+
+def _joint_link(P: Transform, joint: Joint, qi, trig) -> JointLink:
+    if joint.prismatic:
+        return JointLink(P, None, None, qi + joint.offset)
+    s, c = trig
+    return JointLink(P, c, s)
+
+
+def add_force(a, b):
+    return add(a[0], b[0]), add(a[1], b[1])
 
 
 def ldlt_solve(g: Graph, M, b):

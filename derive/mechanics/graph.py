@@ -129,11 +129,12 @@ def sin_cos(angle) -> tuple[sp.Expr, sp.Expr]:
     if isinstance(angle, sp.Basic) and not angle.is_Number:
         return sp.sin(angle), sp.cos(angle)
     a = float(angle)
-    return _snap(math.sin(a)), _snap(math.cos(a))
+    return snap(math.sin(a)), snap(math.cos(a))
 
 
-def _snap(x: float) -> sp.Expr:
+def snap(x: float, tolerance: float = 1e-12) -> sp.Expr:
+    """A float as an exact number, snapped to 0 or +-1 within the tolerance."""
     for exact in (0.0, 1.0, -1.0):
-        if abs(x - exact) < 1e-12:
+        if abs(x - exact) < tolerance:
             return sp.Integer(int(exact))
     return sp.Float(x, 17)

@@ -106,6 +106,16 @@ def split_axisymmetric(I: Inertia) -> tuple[Inertia, Inertia]:
     return kept, moved
 
 
+def split_rotational(I: Inertia) -> tuple[Inertia, Inertia]:
+    """I = kept + moved with moved = (0, 0, I_O): behind a prismatic joint the body keeps the
+    parent's orientation, so its rotational energy 1/2 w^T I_O w depends on neither the joint
+    displacement nor its rate (a spatial inertia with zero mass and first moment is the same
+    about every point), and it may ride on the parent (Khalil & Dombre 2002, sec. 12.5.2)."""
+    kept = Inertia(I.mass, list(I.h), [[0, 0, 0], [0, 0, 0], [0, 0, 0]])
+    moved = Inertia(0, [0, 0, 0], [list(r) for r in I.rot])
+    return kept, moved
+
+
 def plain_sum(a: Inertia, b: Inertia) -> Inertia:
     return Inertia(a.mass + b.mass, add(a.h, b.h), [add(ra, rb) for ra, rb in zip(a.rot, b.rot)])
 

@@ -72,7 +72,9 @@ class PinocchioReference:
         model.gravity = pin.Motion(np.asarray(robot.gravity, dtype=float), np.zeros(3))
         parent, after_prev = 0, _se3()       # universe joint = base frame 0
         for i, j in enumerate(robot.joints):
-            if robot.dh == "standard":
+            if j.type == "prismatic":
+                jid, after = self._add_prismatic(model, parent, after_prev, robot.dh, j, i)
+            elif robot.dh == "standard":
                 # Joint i turns about z_{i-1}: its frame is frame i-1 (reached through the
                 # previous link's fixed part) turned by the offset; frame i follows the joint.
                 placement = after_prev * _se3(rot_z(j.offset))
@@ -82,7 +84,8 @@ class PinocchioReference:
                 placement = (_se3(rot_x(j.alpha)) * _se3(None, (j.a, 0, 0))
                              * _se3(rot_z(j.offset)) * _se3(None, (0, 0, j.d)))
                 after = _se3()
-            jid = model.addJoint(parent, pin.JointModelRZ(), placement, f"joint{i + 1}")
+            if j.type != "prismatic":
+                jid = model.addJoint(parent, pin.JointModelRZ(), placement, f"joint{i + 1}")
             # Inertia given about the COM in frame i; after.act expresses it in the joint frame.
             body = pin.Inertia(j.mass, np.asarray(j.com, float), np.asarray(j.inertia, float))
             if i == self.n - 1 and robot.payload.mass != 0.0:
@@ -92,6 +95,20 @@ class PinocchioReference:
             parent, after_prev = jid, after
         self.ee = model.addFrame(pin.Frame("ee", parent, after_prev, pin.FrameType.OP_FRAME))
         self.model, self.data = model, model.createData()
+
+    @staticmethod
+    def _add_prismatic(model, parent, after_prev, dh, j, i):
+        """A prismatic DH row: the angle theta is constant and q + offset adds to d.
+        standard: Rz(theta) Tz(q + offset + d) Tx(a) Rx(alpha); modified: Rx(alpha) Tx(a)
+        Rz(theta) Tz(q + offset + d).  Pinocchio's PZ joint slides along its own z."""
+        if dh == "standard":
+            placement = after_prev * _se3(rot_z(j.theta)) * _se3(None, (0, 0, j.offset))
+            after = _se3(None, (0, 0, j.d)) * _se3(None, (j.a, 0, 0)) * _se3(rot_x(j.alpha))
+        else:
+            placement = (_se3(rot_x(j.alpha)) * _se3(None, (j.a, 0, 0)) * _se3(rot_z(j.theta))
+                         * _se3(None, (0, 0, j.offset + j.d)))
+            after = _se3()
+        return model.addJoint(parent, pin.JointModelPZ(), placement, f"joint{i + 1}"), after
 
     # -- helpers ---------------------------------------------------------------------------
     def _v(self, x) -> np.ndarray:
