@@ -139,9 +139,32 @@ def _plain(x) -> str:
     return "-" if x is None else f"{x:.3g}"
 
 
-def _rank(doc: dict, key) -> list:
-    entries = [(key(e), e["label"]) for e in doc["controllers"].values() if key(e) is not None]
-    return [label for _, label in sorted(entries)]
+def _rank(doc: dict, key) -> str:
+    """Labels by key (lower first); a law without the number (failed runs only) or at the
+    failure cost is listed last, marked."""
+    scored, failed = [], []
+    for e in doc["controllers"].values():
+        value = key(e)
+        if value is None or value >= FAILURE_COST:
+            failed.append(f"{e['label']} (fails)")
+        else:
+            scored.append((value, e["label"]))
+    return ", ".join([label for _, label in sorted(scored)] + failed)
+
+
+def rankings(doc: dict) -> list:
+    nominal = _scenario_keys(doc)[0]
+    lines = [f"* tuned, training cost: {_rank(doc, lambda e: e['tuned_cost'])}",
+             f"* tuned, held-out cost: {_rank(doc, lambda e: e['heldout']['tuned_cost'])}",
+             f"* default (robot set), held-out cost: {_rank(doc, lambda e: e['heldout']['default_cost'])}"]
+    if any(e["heldout"].get("paper_cost") is not None for e in doc["controllers"].values()):
+        lines.append(f"* the paper's gains (Table 2), held-out cost: "
+                     f"{_rank(doc, lambda e: e['heldout'].get('paper_cost'))}")
+    lines += [(f"* tuned, training, by the max-joint RMSE after 1 s alone: "
+              f"{_rank(doc, lambda e: e['tuned'].get('tracking'))}"),
+              (f"* tuned, held-out {nominal} (held-out seeds, the study's duration), by the RMSE alone: "
+              f"{_rank(doc, lambda e: e['heldout']['scenarios']['tuned'][nominal].get('tracking'))}")]
+    return lines
 
 
 def report(doc: dict) -> str:
@@ -168,16 +191,13 @@ def report(doc: dict) -> str:
         lines.append(f"| {e['label']} | " + " | ".join(cells) + " |")
     worse = [e["label"] for e in laws.values() if e["heldout"]["tuned_cost"] is not None and
              e["heldout"]["default_cost"] is not None and e["heldout"]["tuned_cost"] > e["heldout"]["default_cost"]]
-    lines += ["", ("Tuned gains are no worse than the defaults on the held-out scenarios for every law."
-                   if not worse else f"Tuned gains are WORSE than the defaults on the held-out scenarios for: "
-                   f"{', '.join(worse)} (see the per-scenario table: the tune over-fits the training scenario).")]
-    lines += ["", "## Rankings (lower cost first)", "",
-              f"* tuned, training: {', '.join(_rank(doc, lambda e: e['tuned_cost']))}",
-              f"* tuned, held-out: {', '.join(_rank(doc, lambda e: e['heldout']['tuned_cost']))}",
-              f"* default (robot set), held-out: {', '.join(_rank(doc, lambda e: e['heldout']['default_cost']))}"]
-    if any(e["heldout"].get("paper_cost") is not None for e in laws.values()):
-        lines.append(f"* the paper's gains (Table 2), held-out: "
-                     f"{', '.join(_rank(doc, lambda e: e['heldout'].get('paper_cost')))}")
+    lines += ["", ("On the mean held-out cost the tuned gains are no worse than the defaults for every law."
+                   if not worse else f"On the mean held-out cost the tuned gains are WORSE than the defaults for: "
+                   f"{', '.join(worse)}.")]
+    regressions = _regressions(doc)
+    lines += ["", "Held-out scenarios where the tuned gains cost more than the defaults: "
+              + ("; ".join(regressions) if regressions else "none") + "."]
+    lines += ["", "## Rankings (best first)", ""] + rankings(doc)
     lines += ["", "## Is BFASMC-NN better at its best?", "", verdict(doc), "",
               "## Tracking and chattering of the tuned gains (training)", "",
               "| controller | max-joint RMSE after 1 s [rad] | torque variation / limit [1/s] | time at limit |",
@@ -195,6 +215,19 @@ def report(doc: dict) -> str:
 
 def _fmt(v) -> str:
     return "[" + ", ".join(f"{x:.4g}" for x in v) + "]" if isinstance(v, list) else f"{v:.4g}"
+
+
+def _regressions(doc: dict) -> list:
+    """'law: scenario (default -> tuned), ...' where the tuned gains cost more."""
+    out = []
+    for e in doc["controllers"].values():
+        sc = e["heldout"]["scenarios"]
+        worse = [f"{k} ({_num(sc['default'][k]['cost'])} -> {_num(sc['tuned'][k]['cost'])})" for k in sc["tuned"]
+                 if sc["tuned"][k]["cost"] is not None and sc["default"][k]["cost"] is not None
+                 and sc["tuned"][k]["cost"] > sc["default"][k]["cost"]]
+        if worse:
+            out.append(f"{e['label']}: {', '.join(worse)}")
+    return out
 
 
 def _scenario_keys(doc: dict) -> list:
@@ -219,7 +252,8 @@ def verdict(doc: dict) -> str:
                          f"({_num(theirs)})")
     if not parts:
         return "No comparison: the paper's other laws were not tuned in this run."
-    beats_all = all("is better" in p for p in parts)
-    head = ("Yes: at its best BFASMC-NN beats the paper's other laws under this cost. "
-            if beats_all else "No, not under this cost and budget: ")
+    wins = sum(" is better than " in p for p in parts)
+    head = ("Yes: at its best BFASMC-NN beats the paper's other laws under this cost: " if wins == len(parts) else
+            "No: at its best BFASMC-NN beats none of the paper's other laws under this cost: " if wins == 0 else
+            "Not clearly: tuned BFASMC-NN wins some of these comparisons and loses others: ")
     return head + "; ".join(parts) + ". (Cost, not raw RMSE: the chattering and saturation terms count.)"
