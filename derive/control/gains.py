@@ -76,7 +76,8 @@ def numeric(program):
     """A numpy function of the program's single vector input over a batch of rows: returns
     (batch, output size).  The lowered temporaries are evaluated in order, vectorised."""
     (arg,) = program.spec.inputs
-    printer = NumPyPrinter({"fully_qualified_modules": False, "strict": False})
+    # order="none": the terms as they are (sorting them is most of the printing time)
+    printer = NumPyPrinter({"fully_qualified_modules": False, "strict": False, "order": "none"})
     lines = [f"{s.name} = x[:, {k}]" for k, s in enumerate(arg.symbols)]
     lines += [f"{s.name} = {printer.doprint(e)}" for s, e in program.temporaries]
     outputs = [printer.doprint(e) for e in program.outputs[0]]
