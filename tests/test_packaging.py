@@ -39,14 +39,17 @@ def source_folder(package: str) -> Path:
 
 
 def data_files(package: str) -> list[Path]:
-    """Every non-Python file in a package's source folder, sub-packages left to their own entry."""
+    """Every non-Python file in a package's source folder, sub-packages left to their own entry
+    (hidden files and caches such as .ruff_cache/ and __pycache__/ are not package data)."""
     folder = source_folder(package)
-    packages = {source_folder(p) for p in SETUPTOOLS["packages"]} - {folder}
+    subpackages = [f for f in map(source_folder, SETUPTOOLS["packages"]) if folder in f.parents]
     found = []
     for path in sorted(folder.rglob("*")):
-        inside_other = any(p == path or p in path.parents for p in packages)
-        if path.is_file() and path.suffix not in NOT_DATA and "__pycache__" not in path.parts and not inside_other:
-            found.append(path.relative_to(folder))
+        relative = path.relative_to(folder)
+        in_subpackage = any(sub in path.parents for sub in subpackages)
+        tool_cache = "__pycache__" in relative.parts or any(part.startswith(".") for part in relative.parts)
+        if path.is_file() and path.suffix not in NOT_DATA and not tool_cache and not in_subpackage:
+            found.append(relative)
     return found
 
 
