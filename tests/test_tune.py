@@ -118,9 +118,14 @@ def test_an_interrupted_search_resumes_to_the_same_result(tmp_path):
     with pytest.raises(KeyboardInterrupt):
         run_search(_search(), [0.9] * 3, _sphere, _score, checkpoint, interrupt)
     np.random.seed(12345)                      # another process, another global random state
-    resumed = run_search(_search(), [0.9] * 3, _sphere, _score, checkpoint)
+    evaluated = []
+    resumed = run_search(_search(), [0.9] * 3, lambda us: (evaluated.extend(us), _sphere(us))[1], _score, checkpoint)
+    assert len(evaluated) == 40 - generations[-1]          # only what the interruption left
     assert resumed.points == whole.points and resumed.best_unit == whole.best_unit
     assert resumed.evaluations == 40
+    again = run_search(_search(), [0.9] * 3, lambda us: pytest.fail("a finished search ran again"), _score,
+                       checkpoint)
+    assert again.points == whole.points
 
 
 # ---- real evaluations (the C closed loop, 1.5 s runs) ---------------------------------------------
@@ -206,3 +211,12 @@ def test_version(capsys):
     with pytest.raises(SystemExit) as exc:
         cli.main(["--version"])
     assert exc.value.code == 0 and "tune (Talon)" in capsys.readouterr().out
+
+
+def test_tune_never_imports_sympy_or_derive():
+    import subprocess
+    import sys
+    code = ("import sys, talon_robotics.runtime.tune.cli, talon_robotics.runtime.tune.tuner; "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'sympy' or m.startswith('talon_robotics.derive')))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]"

@@ -112,10 +112,12 @@ def _figures(folder: Path, doc: dict) -> None:
         front = np.array(entry["pareto"], dtype=float)
         if front.size:
             ax.plot(front[:, 0], front[:, 1], "o-", ms=3, label="non-dominated")
-        for key, marker in (("default", "s"), ("tuned", "*")):
+        for key, style in (("default", "s C1"), ("tuned", "* C2")):
             s = entry[key]
+            marker, colour = style.split()
             if s.get("tracking") is not None:
-                ax.plot(s["tracking"], s["chattering"], marker, ms=9, label=key)
+                ax.plot(s["tracking"], s["chattering"], marker, color=colour, ms=9,
+                        label=key if not s.get("failed") else f"{key} (healthy seeds)")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_title(entry["label"], fontsize=9)
