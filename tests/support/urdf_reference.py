@@ -94,5 +94,6 @@ class UrdfReference:
     def jacobian(self, q):
         J = pin.computeFrameJacobian(self.model, self.data, self.q(q), self.tip,
                                      pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        J = np.asarray(J).reshape(6, self.n)     # one joint: the binding returns a vector
         Rt = self.T_base[:3, :3].T
         return np.vstack([Rt @ J[:3], Rt @ J[3:]])
