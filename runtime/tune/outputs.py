@@ -122,7 +122,10 @@ def _figures(folder: Path, doc: dict) -> None:
         ax.set_yscale("log")
         ax.set_title(entry["label"], fontsize=9)
         ax.set_xlabel("max-joint RMSE after 1 s [rad]")
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+        else:
+            ax.text(0.5, 0.5, "every evaluation failed", ha="center", transform=ax.transAxes)
     axes[0][0].set_ylabel("torque variation / limit [1/s]")
     fig.tight_layout()
     _atomic(folder / "pareto.png", lambda p: fig.savefig(p, dpi=110, format="png"))
