@@ -220,3 +220,38 @@ def test_tune_never_imports_sympy_or_derive():
             "print(sorted(m for m in sys.modules if m.split('.')[0] == 'sympy' or m.startswith('talon_robotics.derive')))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "[]"
+
+
+# ---- TUNABLE: declared in the registry, written by derive ------------------------------------------
+
+def test_the_registry_declares_bounds_relative_to_the_robot_set_or_absolute():
+    from talon_robotics.derive.control.law import LawError
+    from talon_robotics.derive.control.registry import Tunable
+    assert Tunable("k", 0.1, 10.0).bounds([50.0, 200.0]) == {"low": [5.0, 20.0], "high": [500.0, 2000.0],
+                                                            "scale": "log"}
+    assert Tunable("g", 1.1, 1.9, "linear", relative=False).bounds(1.5) == {"low": 1.1, "high": 1.9,
+                                                                           "scale": "linear"}
+    with pytest.raises(LawError, match="tunable k"):
+        Tunable("k", 0.1, 10.0).bounds(0.0)          # a log range through zero
+
+
+def test_the_generated_module_carries_every_laws_tunable_gains():
+    from talon_robotics.runtime.models import embedded, python_control
+    control = python_control(embedded("paper_arm"))
+    robot = control.GAIN_SETS["robot"]
+    assert set(control.TUNABLE) == set(control.LAWS)
+    for law, fields in control.TUNABLE.items():
+        for name, spec in fields.items():
+            value, low, high = (np.ravel(x) for x in (robot[law][name], spec["low"], spec["high"]))
+            assert np.all(low < high) and np.all(low <= value) and np.all(value <= high), (law, name)
+    assert "centres" not in control.TUNABLE["bfasmc_nn"] and "psi_mode" not in control.TUNABLE["bfasmc_nn"]
+
+
+def test_a_robot_generated_before_tune_is_one_clear_error(monkeypatch):
+    import types
+
+    from talon_robotics.runtime.study import StudyFileError
+    from talon_robotics.runtime.tune import problem as module
+    monkeypatch.setattr(module, "python_control", lambda robot: types.SimpleNamespace())
+    with pytest.raises(StudyFileError, match="no TUNABLE.*run `derive` again"):
+        problem(api.load_study("case-a"), "ladrc", seeds=(1,), duration=1.5)
