@@ -74,4 +74,4 @@ def test_long_values_are_clipped(tmp_path, capsys):
     path.write_text("name: arm\ndh: standard\ngravity: " + "y" * 5000 + "\njoints: []\n")
     assert main([str(path), "--out", str(tmp_path / "out"), "-q"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and len(err) < 500 and "5000 characters" in err
+    assert err.count("\n") == 1 and len(err) < 500 and "(5002 characters)" in err
