@@ -98,6 +98,13 @@ def test_the_driver_keeps_to_the_budget_and_the_bounds_and_improves():
     assert [c for _, c in result.curve] == sorted((c for _, c in result.curve), reverse=True)
 
 
+def test_the_start_point_is_the_incumbent_so_the_result_is_never_worse():
+    start = [0.3, 0.3, 0.3]                                    # the optimum of the sphere
+    result = run_search(_search(budget=8), start, _sphere, _score, incumbent=_score(0.0))
+    assert result.best_cost == 0.0 and result.best_unit == pytest.approx(start)
+    assert result.evaluations == 8                             # the incumbent is not in the budget
+
+
 def test_the_same_seed_gives_the_same_result_and_another_seed_another():
     a = run_search(_search(seed=5), [0.9] * 3, _sphere, _score)
     b = run_search(_search(seed=5), [0.9] * 3, _sphere, _score)
@@ -255,3 +262,23 @@ def test_a_robot_generated_before_tune_is_one_clear_error(monkeypatch):
     monkeypatch.setattr(module, "python_control", lambda robot: types.SimpleNamespace())
     with pytest.raises(StudyFileError, match="no TUNABLE.*run `derive` again"):
         problem(api.load_study("case-a"), "ladrc", seeds=(1,), duration=1.5)
+
+
+def test_the_command_writes_the_files_the_issue_names(tmp_path, capsys):
+    import json
+
+    out = tmp_path / "tune"
+    argv = ["case-a", "--controllers", "computed_torque", "--budget", "4", "--duration", "1.5",
+            "--train-seeds", "1", "--no-sweep", "-q", "--out", str(out)]
+    assert cli.main(argv) == 0
+    assert {p.name for p in out.iterdir()} >= {"tuned.yaml", "tune.json", "convergence.png", "pareto.png",
+                                               "report.md", "checkpoint"}
+    entry = json.loads((out / "tune.json").read_text())["controllers"]["computed_torque"]
+    assert entry["evaluations"] == 4 and entry["tuned_cost"] <= entry["default_cost"]
+    assert set(entry["heldout"]) >= {"default_cost", "tuned_cost"}
+    assert entry["seeds"]["train"] == [1] and entry["seeds"]["heldout"] == [101, 102]
+    # tuned.yaml is a gains file a study accepts, and it gives the tuned gains
+    study = with_changes(api.load_study("case-a"), gains=(str(out / "tuned.yaml"),), controllers={"computed_torque": {}})
+    params = api.plan(study).params["tuned"]["computed_torque"]
+    assert list(params["wn"]) == pytest.approx(entry["gains"]["wn"])
+    assert "Is BFASMC-NN better at its best?" in (out / "report.md").read_text()

@@ -32,9 +32,11 @@ class Search:
 
 
 def run_search(search: Search, x0, evaluate_batch, score, checkpoint: Path | None = None,
-               progress=None, sigma0: float = SIGMA0) -> Search:
+               progress=None, sigma0: float = SIGMA0, incumbent: dict | None = None) -> Search:
     """evaluate_batch(list of unit vectors) -> list of results; score(result) -> summary dict
-    with "cost", "tracking", "chattering".  Resumes from `checkpoint` when it holds this search."""
+    with "cost", "tracking", "chattering".  incumbent: x0's summary, evaluated already (not
+    counted in the budget): the best so far at the start, so the result is never worse than x0.
+    Resumes from `checkpoint` when it holds this search."""
     import cma
 
     state = _load(checkpoint, search)
@@ -44,6 +46,9 @@ def run_search(search: Search, x0, evaluate_batch, score, checkpoint: Path | Non
         es = cma.CMAEvolutionStrategy(list(np.clip(x0, 0.0, 1.0)), sigma0,
                                       {"bounds": [0.0, 1.0], "seed": search.seed, "verbose": -9,
                                        "maxfevals": search.budget, "CMA_stds": None})
+        if incumbent is not None and math.isfinite(incumbent["cost"]):
+            search.best_cost, search.best_unit, search.best_summary = (
+                incumbent["cost"], [float(v) for v in np.clip(x0, 0.0, 1.0)], incumbent)
     else:
         search, es = state["search"], state["es"]
         np.random.set_state(state["numpy_random"])

@@ -44,17 +44,18 @@ def tune_law(problem: Problem, budget: int, seed: int, pool, weights: CostWeight
     def batch(units):
         return pool.map(evaluate, [Task(problem.train, problem.law, space.decode(u), problem.seeds) for u in units])
 
-    def searcher(weight, share_budget, index, x0, sigma0):
+    def searcher(weight, share_budget, index, x0, sigma0, incumbent=None):
         w = CostWeights(weight, weights.saturation)
         search = Search(problem.law, weight, share_budget, _search_seed(seed, law_index, index),
                         problem.fingerprint(w))
         checkpoint = folder / "checkpoint" / f"{problem.law}-{index}.pkl" if folder else None
-        return run_search(search, x0, batch, lambda runs: summary(runs, w), checkpoint, progress, sigma0)
+        return run_search(search, x0, batch, lambda runs: summary(runs, w), checkpoint, progress, sigma0, incumbent)
 
     x0 = space.encode(space.defaults)
     default_runs = pool.map(evaluate, [Task(problem.train, problem.law, space.defaults, problem.seeds)])[0]
-    main = searcher(weights.chattering, budget, 0, x0, SIGMA0)
-    result = LawResult(problem.law, problem, main, default=summary(default_runs, weights))
+    default = summary(default_runs, weights)
+    main = searcher(weights.chattering, budget, 0, x0, SIGMA0, incumbent=default)   # never worse than the defaults
+    result = LawResult(problem.law, problem, main, default=default)
     if sweep:
         for i, factor in enumerate(SWEEP_FACTORS, start=1):
             result.sweeps.append(searcher(weights.chattering * factor, max(2, budget // SWEEP_SHARE), i,
