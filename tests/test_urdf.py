@@ -124,25 +124,22 @@ def test_panda_locks_its_fingers_and_says_so(erd_generated):
 def test_ur5_from_urdf_agrees_with_the_dh_file(erd_generated, generated_robots):
     """The UR5 of its URDF and of tests/robots/ur5.yaml (UR's DH table) have the same joint
     zeros and signs but different frames: the URDF's base_link is the DH base turned by pi about
-    z, and tool0 is (to 0.3 mm) DH frame 6's origin with other axes.  So T_urdf(q) = Rz(pi)
-    T_dh(q) B with one constant B, and the Jacobians agree after rotating by Rz(pi): the angular
-    rows (the joint axes) exactly, the linear rows to the tables' 0.3 mm.
+    z (and 0.3 mm lower: d1 = 0.089159 against RTB's 0.089459), and tool0 is DH frame 6's
+    origin with other axes.  So T_urdf(q) = A T_dh(q) B with A = Tz(-0.0003) Rz(pi) and one
+    constant rotation B, and the Jacobians (same point) agree after rotating by Rz(pi).
     The dynamics are not compared: ur5.yaml's inertias are not the URDF's (see its header)."""
     urdf = erd_generated("ur5").python()
     dh = generated_robots(ROOT / "tests" / "robots" / "ur5.yaml").python()
     A = np.diag([-1.0, -1.0, 1.0, 1.0])
+    A[2, 3] = 0.089159 - 0.089459      # d1 of the URDF and of ur5.yaml (RTB's table): 0.3 mm apart
     B = np.linalg.inv(A @ dh.end_effector_pose(np.zeros(6))) @ urdf.end_effector_pose(np.zeros(6))
-    # The two published tables differ by 0.3 mm (tool0 sits 0.3 mm off DH frame 6's origin);
-    # everything else agrees to round-off, so the bound is that length over the arm's reach.
-    assert np.linalg.norm(B[:3, 3]) < 5e-4, B
-    assert np.allclose(B[:3, :3] @ B[:3, :3].T, np.eye(3), atol=1e-12)
+    assert np.allclose(B[:3, 3], 0.0, atol=1e-12), "tool0 is not DH frame 6's origin"
     rng = np.random.default_rng(11)
     R6 = np.kron(np.eye(2), A[:3, :3])
     for _ in range(25):
         q = rng.uniform(-math.pi, math.pi, 6)
-        assert np.max(np.abs(urdf.end_effector_pose(q) - A @ dh.end_effector_pose(q) @ B)) < 1e-3
-        assert np.max(np.abs(urdf.jacobian(q) - R6 @ dh.jacobian(q))) < 1e-3
-        assert np.max(np.abs(urdf.jacobian(q)[3:] - (R6 @ dh.jacobian(q))[3:])) < 1e-12   # axes: exact
+        assert relative_error(urdf.end_effector_pose(q), A @ dh.end_effector_pose(q) @ B) < 1e-12
+        assert relative_error(urdf.jacobian(q), R6 @ dh.jacobian(q)) < 1e-12
 
 
 # ---- the property test: random serial chains -----------------------------------------------
