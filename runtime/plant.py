@@ -38,8 +38,12 @@ class StickSlip:
 
     @classmethod
     def from_robot(cls, robot: RobotFiles, **kwargs) -> "StickSlip":
+        """The robot file's friction.  A break-away torque below the Coulomb one (a joint
+        without `static`, read as 0) would make the friction vanish at rest, an anti-Stribeck
+        curve no joint has: Fs is taken as at least Fc (no static peak)."""
         data = robot_data(robot.robot_file)
-        return cls(tuple(map(float, data.coulomb)), tuple(map(float, data.static)), **kwargs)
+        static = np.maximum(data.static, data.coulomb)
+        return cls(tuple(map(float, data.coulomb)), tuple(map(float, static)), **kwargs)
 
     def as_array(self) -> np.ndarray:
         """(n, 4) rows [Fc, Fs, vs, eps]: the layout runtime/c/closed_loop.c reads."""
