@@ -13,7 +13,7 @@ From them, per joint (E = DESIGN_ERROR, dt the sample time):
     H = max(tau - G_max, HEADROOM_FLOOR tau)             torque headroom
     w_c = min(sqrt(b0 H / E), W_CAP / dt)                the PD on the estimate uses H at |e| = E
     w_o = OBSERVER_RATIO w_c                             observer faster than the loop it serves
-    w_n = min(sqrt(H / (m_max E)), W_CAP / dt)           computed torque: M w_n^2 E = H
+    w_n = min(sqrt(H / (m_max E)), W_DIRECT / dt)        computed torque: M w_n^2 E = H
 
 and each law maps them onto its own fields (RULES).  Only sizes of the robot enter: no
 simulation result, no tuning to a study.
@@ -37,6 +37,9 @@ OBSERVER_RATIO = 4.0
 #: Controller bandwidths are at most W_CAP/dt, so observers (OBSERVER_RATIO x) stay at
 #: w_o dt <= 0.1: at least ten samples per observer time constant.
 W_CAP = 0.1 / OBSERVER_RATIO
+#: A law without an observer (computed torque, PD + gravity) only needs its own closed loop
+#: sampled: its bandwidth is at most W_DIRECT/dt, ten samples per time constant.
+W_DIRECT = 0.1
 #: Torque limit of the paper's arm [N m]: the anchor of BFASMC-NN's torque-valued gains.
 PAPER_TORQUE = 2.0
 #: Nominal input gain outside [g_min / WARN_FACTOR, g_max WARN_FACTOR]: derive warns.
@@ -132,7 +135,7 @@ def design(ranges: RobotRanges, torque_limits, dt: float) -> Design:
     # an unlimited joint: the headroom the capped bandwidth would use, so scales stay finite
     headroom = np.where(finite, headroom, w_cap ** 2 * DESIGN_ERROR / b0)
     wc = np.minimum(np.sqrt(b0 * headroom / DESIGN_ERROR), w_cap)
-    wn = np.minimum(np.sqrt(headroom / (ranges.diag_m_max * DESIGN_ERROR)), w_cap)
+    wn = np.minimum(np.sqrt(headroom / (ranges.diag_m_max * DESIGN_ERROR)), W_DIRECT / dt)
     return Design(b0, headroom, headroom + ranges.gravity_max, wc, OBSERVER_RATIO * wc, wn, ranges, dt)
 
 
@@ -167,8 +170,9 @@ def _computed_torque(d: Design) -> dict:
 def _pd_gravity(d: Design) -> dict:
     """Kp uses the headroom at |e| = E; Kd = 2 sqrt(Kp m_max) (critical at the largest
     inertia), capped so that the fastest velocity pole Kd g_max stays at dt Kd g_max <= 0.5
-    (explicit sampling of a stiff damper); Kp capped at sqrt(Kp g_max) <= W_CAP/dt."""
-    r, w_cap = d.ranges, W_CAP / d.dt
+    (explicit sampling of a stiff damper); Kp capped at sqrt(Kp g_max) <= W_DIRECT/dt (no
+    observer to leave room for)."""
+    r, w_cap = d.ranges, W_DIRECT / d.dt
     kp = np.minimum(d.headroom / DESIGN_ERROR, w_cap ** 2 / r.diag_minv_max)
     kd = np.minimum(2.0 * np.sqrt(kp * r.diag_m_max), 0.5 / (r.diag_minv_max * d.dt))
     return {"kp": kp, "kd": kd}
