@@ -128,6 +128,8 @@ def main(argv: list[str] | None = None) -> int:
         backend = "python"
     _say(f"simulate {study.name}: {study.title or study.name}, {len(plan.scenarios)} scenario(s), "
          f"{study.duration:g} s, dt = {study.dt:g} s, backend {backend}, gains {', '.join(plan.gain_sets)}")
+    for note in plan.notes:
+        _say(f"simulate: note: {note}")
     result = runner.run(plan, backend)
     out = args.out or Path("out") / study.name
     report = runner.write(result, out, samples=args.samples)

@@ -158,19 +158,36 @@ class DeriveError(RuntimeError):
     """`derive` refused a robot file; the message is derive's own one line."""
 
 
+@lru_cache(maxsize=None)
+def derive_fingerprint() -> str:
+    """A hash of the derive stage's code and templates (read as files, never imported): part
+    of every cache key, so that a robot derived by an older derive is derived again."""
+    digest = hashlib.sha256()
+    folders = [ROOT / "derive", ROOT / "templates"]
+    for path in sorted(p for folder in folders if folder.is_dir() for p in folder.rglob("*")
+                       if p.suffix in (".py", ".jinja") and "__pycache__" not in p.parts):
+        digest.update(str(path.relative_to(ROOT)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def _key(text: str) -> str:
+    return hashlib.sha256((text + derive_fingerprint()).encode()).hexdigest()[:12]
+
+
 def is_embedded(name: str) -> bool:
     return (ROBOT_FILES / f"{name}.yaml").is_file() and "/" not in name
 
 
 def derived(robot_file: Path) -> RobotFiles:
     """The generated code of a user's robot file: `derive` run on it once, into the cache
-    (a folder named by the file's content, so an edited file is derived again)."""
+    (a folder named by the file's content and by derive's code, so an edited file, or a
+    newer derive, derives it again)."""
     robot_file = Path(robot_file)
     text = robot_file.read_text()
     spec = yaml.safe_load(text)
     name = str(spec.get("name", robot_file.stem)) if isinstance(spec, dict) else robot_file.stem
-    digest = hashlib.sha256(text.encode()).hexdigest()[:12]
-    folder = cache_folder() / "robots" / f"{name}-{digest}"
+    folder = cache_folder() / "robots" / f"{name}-{_key(text)}"
     robot = RobotFiles(name, folder, folder / robot_file.name)
     if not robot.control(".py").exists():
         _derive_into(folder, robot.robot_file, text)
@@ -191,8 +208,7 @@ def perturbed(base: RobotFiles, mass_scale: float, inertia_scale: float | None =
         spec["payload"]["mass"] = _scaled(spec["payload"]["mass"], mass_scale)
     text = f"# {base.robot_file.name} with masses x{mass_scale} and inertias x{inertia_scale}\n"
     text += yaml.safe_dump(spec, sort_keys=False)
-    digest = hashlib.sha256(text.encode()).hexdigest()[:12]
-    folder = cache_folder() / "plants" / f"{name}-{digest}"
+    folder = cache_folder() / "plants" / f"{name}-{_key(text)}"
     robot_file = folder / f"{name}.yaml"
     robot = RobotFiles(name, folder, robot_file)
     if not robot.model(".c").exists():

@@ -5,6 +5,7 @@ before anything runs or is written."""
 from __future__ import annotations
 
 import difflib
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,6 +35,7 @@ class Plan:
     laws: tuple                       # controller names, in the study's order
     params: dict                      # gain set -> law -> parameter dict (X_init() with the set applied)
     scenarios: tuple                  # one Scenario per variant (or the study itself)
+    notes: tuple = ()                 # one line each, said on the console and in the report
 
     @property
     def gain_sets(self) -> tuple:
@@ -51,7 +53,19 @@ def resolve(study: Study) -> Plan:
     params = {label: {law: _params(study, robot, law, choice, fail) for law in names}
               for label, choice in _gain_choices(study, fail)}
     scenarios = tuple(_scenario(study, robot, n, v, fail) for v in (study.variants or (None,)))
-    return Plan(study, robot, n, names, params, scenarios)
+    return Plan(study, robot, n, names, params, scenarios, _notes(study, robot, names, params))
+
+
+def _notes(study: Study, robot: RobotFiles, names, params) -> tuple:
+    """The robot gain set is derived for the generated sample time (its bandwidth caps): a
+    study at another period is told so, once."""
+    if "robot" not in params or not names:
+        return ()
+    designed = float(gain_sets.named(robot, names[0], "robot")["dt"])
+    if math.isclose(designed, study.dt, rel_tol=1e-9):
+        return ()
+    return (f"the robot gain set was derived for dt = {designed:g} s and this study runs at dt = "
+            f"{study.dt:g} s: its sample-time caps do not hold at this period (docs/gains.md)",)
 
 
 def _failer(study: Study):

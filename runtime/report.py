@@ -170,6 +170,7 @@ def _settings_lines(s: dict) -> list[str]:
     d = s["disturbances"]
     study = [f"- study `{s['study']}` ({Path(s['study_file']).name}); seeds {', '.join(map(str, s['seeds']))}"] \
         if s.get("study_file") else []
+    study += [f"- note: {note}" for note in s.get("notes", [])]
     return study + [
         f"- control period {s['control_period_s']:g} s for every controller; plant: RK4, "
         f"{s['rk4_substeps']} step(s) of {s['rk4_step_s']:g} s per period, torque held (ZOH); "
@@ -182,7 +183,7 @@ def _settings_lines(s: dict) -> list[str]:
         f"- plant friction (stick-slip, runtime model): {s['friction_model']} with "
         f"Fc = {s['friction']['coulomb']}, Fs = {s['friction']['static']} N m, "
         f"vs = {s['friction']['stribeck_velocity']:g}, eps = {s['friction']['smoothing_velocity']:g} rad/s",
-        f"- controllers from generated/{s['controller_robot']}; actuator limit as in the robot file "
+        f"- controllers generated for {s['controller_robot']}; actuator limit as in the robot file "
         "(the controllers also saturate at their tau_max)",
         gains_line(s),
     ]

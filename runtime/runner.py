@@ -173,7 +173,7 @@ def _short_title(study) -> str:
 def _settings(runs, plan: Plan, gain_set: str, extra: dict | None = None) -> dict:
     block = settings_block(runs, extra)
     block.update(study=plan.study.name, study_file=plan.study.source, gain_set=gain_set,
-                 seeds=list(plan.study.seeds), comparison_rmse=comparison_key(plan))
+                 seeds=list(plan.study.seeds), comparison_rmse=comparison_key(plan), notes=list(plan.notes))
     return block
 
 
