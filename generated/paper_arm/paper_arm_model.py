@@ -3,9 +3,14 @@
 # from robot file paper_arm.yaml (sha256 128e1e38cf83aed5027da93b1afc7702dd06334f54a10fe7dc80fbef6d7872d0).
 # Do not edit: run `derive` on the robot file to regenerate.
 """dynamics and kinematics of paper_arm"""
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping  # noqa: F401
 from math import acos, asin, atan, atan2, cos, exp, isfinite, log, sin, sqrt, tan, tanh  # noqa: F401
+from typing import Any  # noqa: F401
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = [
     'DOF',
@@ -23,7 +28,7 @@ __all__ = [
 DOF = 2
 
 
-def _floats(name, values, size):
+def _floats(name: str, values: Any, size: int) -> list[float]:
     """The elements of a 1-D input as plain Python floats (scalar maths is fastest on them)."""
     if type(values) is np.ndarray and values.shape == (size,) and values.dtype == np.float64:
         return values.tolist()        # the common case, without the checks below
@@ -33,31 +38,31 @@ def _floats(name, values, size):
     return values.tolist()
 
 
-def _sign(x):
+def _sign(x: float) -> float:
     """sign(x) with sign(0) = sign(NaN) = 0, as the C."""
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
 
 
-def _fmin(a, b):
+def _fmin(a: float, b: float) -> float:
     """C99 fmin: a NaN argument is ignored."""
     return b if (a != a or b < a) else a
 
 
-def _fmax(a, b):
+def _fmax(a: float, b: float) -> float:
     """C99 fmax: a NaN argument is ignored."""
     return b if (a != a or b > a) else a
 
 
-def _batched(function, *arrays):
+def _batched(function: Callable[..., Any], *inputs: Any) -> np.ndarray:
     """Evaluate a function of 1-D inputs over leading (batch) dimensions."""
-    arrays = [np.asarray(a, dtype=float) for a in arrays]
+    arrays = [np.asarray(a, dtype=float) for a in inputs]
     batch = np.broadcast_shapes(*(a.shape[:-1] for a in arrays))
-    arrays = [np.broadcast_to(a, batch + a.shape[-1:]).reshape(-1, a.shape[-1]) for a in arrays]
-    results = [function(*row) for row in zip(*arrays)]
+    rows = [np.broadcast_to(a, batch + a.shape[-1:]).reshape(-1, a.shape[-1]) for a in arrays]
+    results = [function(*row) for row in zip(*rows)]
     return np.array(results).reshape(batch + np.shape(results[0]))
 
 
-def mass_matrix(q):
+def mass_matrix(q: ArrayLike) -> np.ndarray:
     """Joint-space mass matrix M(q), symmetric positive definite.
 
     q (array (2,)): joint angles [rad]
@@ -75,7 +80,7 @@ def mass_matrix(q):
     return np.array([[t3, t4], [t4, 0.016880000000000003]])
 
 
-def coriolis_matrix(q, dq):
+def coriolis_matrix(q: ArrayLike, dq: ArrayLike) -> np.ndarray:
     """Coriolis matrix C(q, dq) in the Christoffel form (dM/dt - 2C is skew-symmetric).
 
     q (array (2,)): joint angles [rad]
@@ -98,7 +103,7 @@ def coriolis_matrix(q, dq):
     return np.array([[t7, -t6], [t2, 0.0]])
 
 
-def gravity_torque(q):
+def gravity_torque(q: ArrayLike) -> np.ndarray:
     """Gravity torque G(q) = dV/dq.
 
     q (array (2,)): joint angles [rad]
@@ -123,7 +128,7 @@ def gravity_torque(q):
     return np.array([-t9, -t11])
 
 
-def friction_torque(dq):
+def friction_torque(dq: ArrayLike) -> np.ndarray:
     """Friction F(dq) = Fv dq + Fc sign(dq), sign(0) = 0.
 
     dq (array (2,)): joint velocities [rad/s]
@@ -138,7 +143,7 @@ def friction_torque(dq):
     return np.array([t0, t1])
 
 
-def inverse_dynamics(q, dq, ddq):
+def inverse_dynamics(q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> np.ndarray:
     """Inverse dynamics tau = M ddq + C dq + G + F.
 
     q (array (2,)): joint angles [rad]
@@ -177,7 +182,7 @@ def inverse_dynamics(q, dq, ddq):
     return np.array([t19, t21])
 
 
-def forward_dynamics(q, dq, tau):
+def forward_dynamics(q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> np.ndarray:
     """Forward dynamics ddq = M^-1 (tau - C dq - G - F).
 
     q (array (2,)): joint angles [rad]
@@ -225,7 +230,7 @@ def forward_dynamics(q, dq, tau):
     return np.array([-t30, -t29])
 
 
-def end_effector_pose(q):
+def end_effector_pose(q: ArrayLike) -> np.ndarray:
     """End-effector pose: homogeneous transform of frame n in the world frame (base pose
     composed with the DH chain).
 
@@ -252,7 +257,7 @@ def end_effector_pose(q):
     return np.array([[t5, -t6, 0.0, t10], [t6, t5, 0.0, t12], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 
 
-def jacobian(q):
+def jacobian(q: ArrayLike) -> np.ndarray:
     """Geometric Jacobian of the end-effector origin in world axes, linear rows first.
 
     q (array (2,)): joint angles [rad]
@@ -277,7 +282,7 @@ def jacobian(q):
     return np.array([[-t7, -t8], [t10, -t11], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [1.0, 1.0]])
 
 
-def inverse_kinematics(target):
+def inverse_kinematics(target: ArrayLike) -> np.ndarray:
     """Analytic inverse kinematics of the planar 2R arm for a tip at (x, y) in the base plane.
     out = [q1_up, q2_up, q1_down, q2_down, reach]; elbow up is q2 >= 0. reach = 1 -
     cos(q2)^2 is negative when the target is unreachable; the angles are then those of the

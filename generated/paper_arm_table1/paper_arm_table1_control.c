@@ -45,8 +45,8 @@ void paper_arm_table1_bfasmc_nn_init(paper_arm_table1_bfasmc_nn_params *params)
     params->lam[1] = PAPER_ARM_TABLE1_R(0.05);
     params->gam[0] = PAPER_ARM_TABLE1_R(1.5);
     params->gam[1] = PAPER_ARM_TABLE1_R(1.5);
-    params->delta_m[0] = PAPER_ARM_TABLE1_R(0.016666666666666666);
-    params->delta_m[1] = PAPER_ARM_TABLE1_R(0.016666666666666666);
+    params->delta_m[0] = PAPER_ARM_TABLE1_R(0.004830435238);
+    params->delta_m[1] = PAPER_ARM_TABLE1_R(0.002764815722);
     params->psi_mode = PAPER_ARM_TABLE1_R(0.0);
     params->rho_min = PAPER_ARM_TABLE1_R(0.01);
     params->psi_max = PAPER_ARM_TABLE1_R(200.0);
@@ -89,8 +89,8 @@ void paper_arm_table1_bfasmc_nn_init(paper_arm_table1_bfasmc_nn_params *params)
     params->x_scale[3] = PAPER_ARM_TABLE1_R(1.0);
     params->eta = PAPER_ARM_TABLE1_R(20.0);
     params->sigma_w = PAPER_ARM_TABLE1_R(0.0);
-    params->w_max = PAPER_ARM_TABLE1_R(10.0);
-    params->learn_after_switch = PAPER_ARM_TABLE1_R(0.0);
+    params->w_max = PAPER_ARM_TABLE1_R(2.0);
+    params->learn_after_switch = PAPER_ARM_TABLE1_R(1.0);
     params->dt = PAPER_ARM_TABLE1_R(0.0001);
     params->tau_max[0] = PAPER_ARM_TABLE1_R(2.0);
     params->tau_max[1] = PAPER_ARM_TABLE1_R(2.0);
@@ -143,12 +143,12 @@ void paper_arm_table1_bfasmc_nn_reset(const paper_arm_table1_bfasmc_nn_params *p
     state->W[19][1] = PAPER_ARM_TABLE1_R(0.0);
     state->k_hat[0] = PAPER_ARM_TABLE1_R(0.0);
     state->k_hat[1] = PAPER_ARM_TABLE1_R(0.0);
-    state->phase[0] = PAPER_ARM_TABLE1_R(0.0);
-    state->phase[1] = PAPER_ARM_TABLE1_R(0.0);
+    state->phase[0] = 0;
+    state->phase[1] = 0;
     state->t_bar[0] = PAPER_ARM_TABLE1_R(-1.0);
     state->t_bar[1] = PAPER_ARM_TABLE1_R(-1.0);
-    state->violations[0] = PAPER_ARM_TABLE1_R(0.0);
-    state->violations[1] = PAPER_ARM_TABLE1_R(0.0);
+    state->violations[0] = 0;
+    state->violations[1] = 0;
     state->s[0] = PAPER_ARM_TABLE1_R(0.0);
     state->s[1] = PAPER_ARM_TABLE1_R(0.0);
     state->k[0] = PAPER_ARM_TABLE1_R(0.0);
@@ -157,7 +157,7 @@ void paper_arm_table1_bfasmc_nn_reset(const paper_arm_table1_bfasmc_nn_params *p
     state->gamma_hat[1] = PAPER_ARM_TABLE1_R(0.0);
     state->tau_prev[0] = PAPER_ARM_TABLE1_R(0.0);
     state->tau_prev[1] = PAPER_ARM_TABLE1_R(0.0);
-    state->faults = PAPER_ARM_TABLE1_R(0.0);
+    state->faults = 0;
 }
 
 void paper_arm_table1_bfasmc_nn_step(const paper_arm_table1_bfasmc_nn_params *params, paper_arm_table1_bfasmc_nn_state *state, paper_arm_table1_real t, const paper_arm_table1_real *q, const paper_arm_table1_real *dq, const paper_arm_table1_real *qr, const paper_arm_table1_real *dqr, const paper_arm_table1_real *ddqr, paper_arm_table1_real *tau)
@@ -257,12 +257,12 @@ void paper_arm_table1_bfasmc_nn_step(const paper_arm_table1_bfasmc_nn_params *pa
     const paper_arm_table1_real s_W_39 = state->W[19][1];
     const paper_arm_table1_real s_k_hat_0 = state->k_hat[0];
     const paper_arm_table1_real s_k_hat_1 = state->k_hat[1];
-    const paper_arm_table1_real s_phase_0 = state->phase[0];
-    const paper_arm_table1_real s_phase_1 = state->phase[1];
+    const int32_t s_phase_0 = state->phase[0];
+    const int32_t s_phase_1 = state->phase[1];
     const paper_arm_table1_real s_t_bar_0 = state->t_bar[0];
     const paper_arm_table1_real s_t_bar_1 = state->t_bar[1];
-    const paper_arm_table1_real s_violations_0 = state->violations[0];
-    const paper_arm_table1_real s_violations_1 = state->violations[1];
+    const int32_t s_violations_0 = state->violations[0];
+    const int32_t s_violations_1 = state->violations[1];
     const paper_arm_table1_real s_s_0 = state->s[0];
     const paper_arm_table1_real s_s_1 = state->s[1];
     const paper_arm_table1_real s_k_0 = state->k[0];
@@ -271,7 +271,7 @@ void paper_arm_table1_bfasmc_nn_step(const paper_arm_table1_bfasmc_nn_params *pa
     const paper_arm_table1_real s_gamma_hat_1 = state->gamma_hat[1];
     const paper_arm_table1_real s_tau_prev_0 = state->tau_prev[0];
     const paper_arm_table1_real s_tau_prev_1 = state->tau_prev[1];
-    const paper_arm_table1_real s_faults_0 = state->faults;
+    const int32_t s_faults_0 = state->faults;
     const paper_arm_table1_real q0 = q[0];
     const paper_arm_table1_real q1 = q[1];
     const paper_arm_table1_real dq0 = dq[0];
@@ -291,9 +291,9 @@ void paper_arm_table1_bfasmc_nn_step(const paper_arm_table1_bfasmc_nn_params *pa
     const paper_arm_table1_real t6 = PAPER_ARM_TABLE1_POW(t5, p_gam_0);
     const paper_arm_table1_real t7 = p_lam_0*t4*t6 + t2;
     const paper_arm_table1_real t8 = PAPER_ARM_TABLE1_FABS(t7);
-    const paper_arm_table1_real t9 = ((t8 <= (PAPER_ARM_TABLE1_R(0.5))*p_eps_0 || s_phase_0 > PAPER_ARM_TABLE1_R(0.5)) ? PAPER_ARM_TABLE1_R(1.0) : PAPER_ARM_TABLE1_R(0.0));
-    const paper_arm_table1_real t10 = ((t1 && t9 <= PAPER_ARM_TABLE1_R(0.5)) ? PAPER_ARM_TABLE1_R(0.0) : PAPER_ARM_TABLE1_R(1.0));
-    const paper_arm_table1_real t11 = p_dt_0*t10;
+    const int32_t t9 = ((t8 <= (PAPER_ARM_TABLE1_R(0.5))*p_eps_0 || ((paper_arm_table1_real)s_phase_0) > PAPER_ARM_TABLE1_R(0.5)) ? 1 : 0);
+    const int32_t t10 = ((t1 && ((paper_arm_table1_real)t9) <= PAPER_ARM_TABLE1_R(0.5)) ? 0 : 1);
+    const paper_arm_table1_real t11 = p_dt_0*((paper_arm_table1_real)t10);
     const paper_arm_table1_real t12 = p_eta_0*p_sigma_w_0;
     const paper_arm_table1_real t13 = (PAPER_ARM_TABLE1_R(0.5))/(p_rbf_width_0*p_rbf_width_0);
     const paper_arm_table1_real t14 = t2/p_x_scale_0;
@@ -373,9 +373,9 @@ void paper_arm_table1_bfasmc_nn_step(const paper_arm_table1_bfasmc_nn_params *pa
     const paper_arm_table1_real t88 = PAPER_ARM_TABLE1_POW(t87, p_gam_1);
     const paper_arm_table1_real t89 = p_lam_1*t86*t88 + t16;
     const paper_arm_table1_real t90 = PAPER_ARM_TABLE1_FABS(t89);
-    const paper_arm_table1_real t91 = ((t90 <= (PAPER_ARM_TABLE1_R(0.5))*p_eps_1 || s_phase_1 > PAPER_ARM_TABLE1_R(0.5)) ? PAPER_ARM_TABLE1_R(1.0) : PAPER_ARM_TABLE1_R(0.0));
-    const paper_arm_table1_real t92 = ((t1 && t91 <= PAPER_ARM_TABLE1_R(0.5)) ? PAPER_ARM_TABLE1_R(0.0) : PAPER_ARM_TABLE1_R(1.0));
-    const paper_arm_table1_real t93 = p_dt_0*t92;
+    const int32_t t91 = ((t90 <= (PAPER_ARM_TABLE1_R(0.5))*p_eps_1 || ((paper_arm_table1_real)s_phase_1) > PAPER_ARM_TABLE1_R(0.5)) ? 1 : 0);
+    const int32_t t92 = ((t1 && ((paper_arm_table1_real)t91) <= PAPER_ARM_TABLE1_R(0.5)) ? 0 : 1);
+    const paper_arm_table1_real t93 = p_dt_0*((paper_arm_table1_real)t92);
     const paper_arm_table1_real t94 = s_W_1 + t93*(-s_W_1*t12 - t25*t89);
     const paper_arm_table1_real t95 = s_W_3 + t93*(-s_W_3*t12 - t28*t89);
     const paper_arm_table1_real t96 = s_W_5 + t93*(-s_W_5*t12 - t31*t89);
@@ -398,8 +398,8 @@ void paper_arm_table1_bfasmc_nn_step(const paper_arm_table1_bfasmc_nn_params *pa
     const paper_arm_table1_real t113 = s_W_39 + t93*(-s_W_39*t12 - t82*t89);
     const paper_arm_table1_real t114 = PAPER_ARM_TABLE1_SQRT((t100*t100) + (t101*t101) + (t102*t102) + (t103*t103) + (t104*t104) + (t105*t105) + (t106*t106) + (t107*t107) + (t108*t108) + (t109*t109) + (t110*t110) + (t111*t111) + (t112*t112) + (t113*t113) + (t94*t94) + (t95*t95) + (t96*t96) + (t97*t97) + (t98*t98) + (t99*t99));
     const paper_arm_table1_real t115 = p_w_max_0/PAPER_ARM_TABLE1_FMAX(p_w_max_0, t114);
-    const int t116 = t9 > PAPER_ARM_TABLE1_R(0.5);
-    const int t117 = t91 > PAPER_ARM_TABLE1_R(0.5);
+    const int t116 = ((paper_arm_table1_real)t9) > PAPER_ARM_TABLE1_R(0.5);
+    const int t117 = ((paper_arm_table1_real)t91) > PAPER_ARM_TABLE1_R(0.5);
     const paper_arm_table1_real t118 = PAPER_ARM_TABLE1_FMIN(t8, PAPER_ARM_TABLE1_R(0.999)*p_eps_0);
     const paper_arm_table1_real t119 = ((t116) ? p_L_0*t118/(p_eps_0 - t118) : s_k_hat_0);
     const paper_arm_table1_real t120 = PAPER_ARM_TABLE1_FMIN(t90, PAPER_ARM_TABLE1_R(0.999)*p_eps_1);
@@ -460,10 +460,10 @@ void paper_arm_table1_bfasmc_nn_step(const paper_arm_table1_bfasmc_nn_params *pa
     state->k_hat[1] = ((t0) ? p_dt_0*((t117) ? PAPER_ARM_TABLE1_R(0.0) : p_delta_1*t90*PAPER_ARM_TABLE1_EXP(p_alpha_1*PAPER_ARM_TABLE1_FMIN(PAPER_ARM_TABLE1_R(10.0), t90))) + s_k_hat_1 : s_k_hat_1);
     state->phase[0] = ((t0) ? t9 : s_phase_0);
     state->phase[1] = ((t0) ? t91 : s_phase_1);
-    state->t_bar[0] = ((t0) ? ((t116 && s_phase_0 <= PAPER_ARM_TABLE1_R(0.5)) ? t : s_t_bar_0) : s_t_bar_0);
-    state->t_bar[1] = ((t0) ? ((t117 && s_phase_1 <= PAPER_ARM_TABLE1_R(0.5)) ? t : s_t_bar_1) : s_t_bar_1);
-    state->violations[0] = ((t0) ? s_violations_0 + ((t116 && p_eps_0 <= t8) ? PAPER_ARM_TABLE1_R(1.0) : PAPER_ARM_TABLE1_R(0.0)) : s_violations_0);
-    state->violations[1] = ((t0) ? s_violations_1 + ((t117 && p_eps_1 <= t90) ? PAPER_ARM_TABLE1_R(1.0) : PAPER_ARM_TABLE1_R(0.0)) : s_violations_1);
+    state->t_bar[0] = ((t0) ? ((t116 && ((paper_arm_table1_real)s_phase_0) <= PAPER_ARM_TABLE1_R(0.5)) ? t : s_t_bar_0) : s_t_bar_0);
+    state->t_bar[1] = ((t0) ? ((t117 && ((paper_arm_table1_real)s_phase_1) <= PAPER_ARM_TABLE1_R(0.5)) ? t : s_t_bar_1) : s_t_bar_1);
+    state->violations[0] = ((t0) ? ((t116 && p_eps_0 <= t8 && s_violations_0 < 2147483647) ? s_violations_0 + 1 : s_violations_0) : s_violations_0);
+    state->violations[1] = ((t0) ? ((t117 && p_eps_1 <= t90 && s_violations_1 < 2147483647) ? s_violations_1 + 1 : s_violations_1) : s_violations_1);
     state->s[0] = ((t0) ? t7 : s_s_0);
     state->s[1] = ((t0) ? t89 : s_s_1);
     state->k[0] = ((t0) ? t119 : s_k_0);
@@ -472,7 +472,7 @@ void paper_arm_table1_bfasmc_nn_step(const paper_arm_table1_bfasmc_nn_params *pa
     state->gamma_hat[1] = ((t0) ? t123 : s_gamma_hat_1);
     state->tau_prev[0] = t129;
     state->tau_prev[1] = t133;
-    state->faults = ((t0) ? s_faults_0 : s_faults_0 + PAPER_ARM_TABLE1_R(1.0));
+    state->faults = ((!t0 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);
     tau[0] = t129;
     tau[1] = t133;
 }
@@ -483,16 +483,16 @@ void paper_arm_table1_fntsmc_leso_init(paper_arm_table1_fntsmc_leso_params *para
     params->beta1[1] = PAPER_ARM_TABLE1_R(0.05);
     params->gamma1[0] = PAPER_ARM_TABLE1_R(1.5);
     params->gamma1[1] = PAPER_ARM_TABLE1_R(1.5);
-    params->k1[0] = PAPER_ARM_TABLE1_R(1000.0);
-    params->k1[1] = PAPER_ARM_TABLE1_R(1000.0);
-    params->k2[0] = PAPER_ARM_TABLE1_R(200.0);
-    params->k2[1] = PAPER_ARM_TABLE1_R(200.0);
+    params->k1[0] = PAPER_ARM_TABLE1_R(1939.629358);
+    params->k1[1] = PAPER_ARM_TABLE1_R(5286.38487);
+    params->k2[0] = PAPER_ARM_TABLE1_R(433.7143095);
+    params->k2[1] = PAPER_ARM_TABLE1_R(1182.071593);
     params->rho[0] = PAPER_ARM_TABLE1_R(0.5);
     params->rho[1] = PAPER_ARM_TABLE1_R(0.5);
-    params->b0[0] = PAPER_ARM_TABLE1_R(60.0);
-    params->b0[1] = PAPER_ARM_TABLE1_R(60.0);
-    params->wo[0] = PAPER_ARM_TABLE1_R(300.0);
-    params->wo[1] = PAPER_ARM_TABLE1_R(300.0);
+    params->b0[0] = PAPER_ARM_TABLE1_R(207.0206825);
+    params->b0[1] = PAPER_ARM_TABLE1_R(361.6877581);
+    params->wo[0] = PAPER_ARM_TABLE1_R(249.1347817);
+    params->wo[1] = PAPER_ARM_TABLE1_R(411.2958982);
     params->eso_velocity = PAPER_ARM_TABLE1_R(0.0);
     params->dt = PAPER_ARM_TABLE1_R(0.0001);
     params->tau_max[0] = PAPER_ARM_TABLE1_R(2.0);
@@ -518,7 +518,7 @@ void paper_arm_table1_fntsmc_leso_reset(const paper_arm_table1_fntsmc_leso_param
     state->s[1] = PAPER_ARM_TABLE1_R(0.0);
     state->tau_prev[0] = PAPER_ARM_TABLE1_R(0.0);
     state->tau_prev[1] = PAPER_ARM_TABLE1_R(0.0);
-    state->faults = PAPER_ARM_TABLE1_R(0.0);
+    state->faults = 0;
 }
 
 void paper_arm_table1_fntsmc_leso_step(const paper_arm_table1_fntsmc_leso_params *params, paper_arm_table1_fntsmc_leso_state *state, paper_arm_table1_real t, const paper_arm_table1_real *q, const paper_arm_table1_real *dq, const paper_arm_table1_real *qr, const paper_arm_table1_real *dqr, const paper_arm_table1_real *ddqr, paper_arm_table1_real *tau)
@@ -553,7 +553,7 @@ void paper_arm_table1_fntsmc_leso_step(const paper_arm_table1_fntsmc_leso_params
     const paper_arm_table1_real s_s_1 = state->s[1];
     const paper_arm_table1_real s_tau_prev_0 = state->tau_prev[0];
     const paper_arm_table1_real s_tau_prev_1 = state->tau_prev[1];
-    const paper_arm_table1_real s_faults_0 = state->faults;
+    const int32_t s_faults_0 = state->faults;
     const paper_arm_table1_real q0 = q[0];
     const paper_arm_table1_real q1 = q[1];
     const paper_arm_table1_real dq0 = dq[0];
@@ -608,19 +608,19 @@ void paper_arm_table1_fntsmc_leso_step(const paper_arm_table1_fntsmc_leso_params
     state->s[1] = ((t0) ? t27 : s_s_1);
     state->tau_prev[0] = t30;
     state->tau_prev[1] = t31;
-    state->faults = ((t0) ? s_faults_0 : s_faults_0 + PAPER_ARM_TABLE1_R(1.0));
+    state->faults = ((!t0 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);
     tau[0] = t30;
     tau[1] = t31;
 }
 
 void paper_arm_table1_ladrc_init(paper_arm_table1_ladrc_params *params)
 {
-    params->wo[0] = PAPER_ARM_TABLE1_R(300.0);
-    params->wo[1] = PAPER_ARM_TABLE1_R(300.0);
-    params->wc[0] = PAPER_ARM_TABLE1_R(1000.0);
-    params->wc[1] = PAPER_ARM_TABLE1_R(1000.0);
-    params->b0[0] = PAPER_ARM_TABLE1_R(60.0);
-    params->b0[1] = PAPER_ARM_TABLE1_R(60.0);
+    params->wo[0] = PAPER_ARM_TABLE1_R(249.1347817);
+    params->wo[1] = PAPER_ARM_TABLE1_R(411.2958982);
+    params->wc[0] = PAPER_ARM_TABLE1_R(62.28369543);
+    params->wc[1] = PAPER_ARM_TABLE1_R(102.8239745);
+    params->b0[0] = PAPER_ARM_TABLE1_R(207.0206825);
+    params->b0[1] = PAPER_ARM_TABLE1_R(361.6877581);
     params->setpoint_form = PAPER_ARM_TABLE1_R(0.0);
     params->discrete_gains = PAPER_ARM_TABLE1_R(1.0);
     params->dt = PAPER_ARM_TABLE1_R(0.0001);
@@ -645,7 +645,7 @@ void paper_arm_table1_ladrc_reset(const paper_arm_table1_ladrc_params *params, c
     state->f_hat[1] = PAPER_ARM_TABLE1_R(0.0);
     state->tau_prev[0] = PAPER_ARM_TABLE1_R(0.0);
     state->tau_prev[1] = PAPER_ARM_TABLE1_R(0.0);
-    state->faults = PAPER_ARM_TABLE1_R(0.0);
+    state->faults = 0;
 }
 
 void paper_arm_table1_ladrc_step(const paper_arm_table1_ladrc_params *params, paper_arm_table1_ladrc_state *state, paper_arm_table1_real t, const paper_arm_table1_real *q, const paper_arm_table1_real *dq, const paper_arm_table1_real *qr, const paper_arm_table1_real *dqr, const paper_arm_table1_real *ddqr, paper_arm_table1_real *tau)
@@ -671,7 +671,7 @@ void paper_arm_table1_ladrc_step(const paper_arm_table1_ladrc_params *params, pa
     const paper_arm_table1_real s_f_hat_1 = state->f_hat[1];
     const paper_arm_table1_real s_tau_prev_0 = state->tau_prev[0];
     const paper_arm_table1_real s_tau_prev_1 = state->tau_prev[1];
-    const paper_arm_table1_real s_faults_0 = state->faults;
+    const int32_t s_faults_0 = state->faults;
     const paper_arm_table1_real q0 = q[0];
     const paper_arm_table1_real q1 = q[1];
     const paper_arm_table1_real dq0 = dq[0];
@@ -729,15 +729,15 @@ void paper_arm_table1_ladrc_step(const paper_arm_table1_ladrc_params *params, pa
     state->f_hat[1] = ((t0) ? t26 : s_f_hat_1);
     state->tau_prev[0] = t35;
     state->tau_prev[1] = t36;
-    state->faults = ((t0) ? s_faults_0 : s_faults_0 + PAPER_ARM_TABLE1_R(1.0));
+    state->faults = ((!t0 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);
     tau[0] = t35;
     tau[1] = t36;
 }
 
 void paper_arm_table1_computed_torque_init(paper_arm_table1_computed_torque_params *params)
 {
-    params->wn[0] = PAPER_ARM_TABLE1_R(50.0);
-    params->wn[1] = PAPER_ARM_TABLE1_R(50.0);
+    params->wn[0] = PAPER_ARM_TABLE1_R(20.22849665);
+    params->wn[1] = PAPER_ARM_TABLE1_R(43.97864011);
     params->zeta[0] = PAPER_ARM_TABLE1_R(1.0);
     params->zeta[1] = PAPER_ARM_TABLE1_R(1.0);
     params->dt = PAPER_ARM_TABLE1_R(0.0001);
@@ -752,7 +752,7 @@ void paper_arm_table1_computed_torque_reset(const paper_arm_table1_computed_torq
     (void)dq;
     state->tau_prev[0] = PAPER_ARM_TABLE1_R(0.0);
     state->tau_prev[1] = PAPER_ARM_TABLE1_R(0.0);
-    state->faults = PAPER_ARM_TABLE1_R(0.0);
+    state->faults = 0;
 }
 
 void paper_arm_table1_computed_torque_step(const paper_arm_table1_computed_torque_params *params, paper_arm_table1_computed_torque_state *state, paper_arm_table1_real t, const paper_arm_table1_real *q, const paper_arm_table1_real *dq, const paper_arm_table1_real *qr, const paper_arm_table1_real *dqr, const paper_arm_table1_real *ddqr, paper_arm_table1_real *tau)
@@ -765,7 +765,7 @@ void paper_arm_table1_computed_torque_step(const paper_arm_table1_computed_torqu
     const paper_arm_table1_real p_tau_max_1 = params->tau_max[1];
     const paper_arm_table1_real s_tau_prev_0 = state->tau_prev[0];
     const paper_arm_table1_real s_tau_prev_1 = state->tau_prev[1];
-    const paper_arm_table1_real s_faults_0 = state->faults;
+    const int32_t s_faults_0 = state->faults;
     const paper_arm_table1_real q0 = q[0];
     const paper_arm_table1_real q1 = q[1];
     const paper_arm_table1_real dq0 = dq[0];
@@ -804,7 +804,71 @@ void paper_arm_table1_computed_torque_step(const paper_arm_table1_computed_torqu
     const paper_arm_table1_real t25 = ((t0) ? PAPER_ARM_TABLE1_FMIN(p_tau_max_1, PAPER_ARM_TABLE1_FMAX(-p_tau_max_1, -t24)) : s_tau_prev_1);
     state->tau_prev[0] = t22;
     state->tau_prev[1] = t25;
-    state->faults = ((t0) ? s_faults_0 : s_faults_0 + PAPER_ARM_TABLE1_R(1.0));
+    state->faults = ((!t0 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);
     tau[0] = t22;
     tau[1] = t25;
+}
+
+void paper_arm_table1_pd_gravity_init(paper_arm_table1_pd_gravity_params *params)
+{
+    params->kp[0] = PAPER_ARM_TABLE1_R(18.738508);
+    params->kp[1] = PAPER_ARM_TABLE1_R(29.23176);
+    params->kd[0] = PAPER_ARM_TABLE1_R(1.852684193);
+    params->kd[1] = PAPER_ARM_TABLE1_R(1.329361705);
+    params->dt = PAPER_ARM_TABLE1_R(0.0001);
+    params->tau_max[0] = PAPER_ARM_TABLE1_R(2.0);
+    params->tau_max[1] = PAPER_ARM_TABLE1_R(2.0);
+}
+
+void paper_arm_table1_pd_gravity_reset(const paper_arm_table1_pd_gravity_params *params, const paper_arm_table1_real *q, const paper_arm_table1_real *dq, paper_arm_table1_pd_gravity_state *state)
+{
+    (void)params;
+    (void)q;
+    (void)dq;
+    state->tau_prev[0] = PAPER_ARM_TABLE1_R(0.0);
+    state->tau_prev[1] = PAPER_ARM_TABLE1_R(0.0);
+    state->faults = 0;
+}
+
+void paper_arm_table1_pd_gravity_step(const paper_arm_table1_pd_gravity_params *params, paper_arm_table1_pd_gravity_state *state, paper_arm_table1_real t, const paper_arm_table1_real *q, const paper_arm_table1_real *dq, const paper_arm_table1_real *qr, const paper_arm_table1_real *dqr, const paper_arm_table1_real *ddqr, paper_arm_table1_real *tau)
+{
+    const paper_arm_table1_real p_kp_0 = params->kp[0];
+    const paper_arm_table1_real p_kp_1 = params->kp[1];
+    const paper_arm_table1_real p_kd_0 = params->kd[0];
+    const paper_arm_table1_real p_kd_1 = params->kd[1];
+    const paper_arm_table1_real p_tau_max_0 = params->tau_max[0];
+    const paper_arm_table1_real p_tau_max_1 = params->tau_max[1];
+    const paper_arm_table1_real s_tau_prev_0 = state->tau_prev[0];
+    const paper_arm_table1_real s_tau_prev_1 = state->tau_prev[1];
+    const int32_t s_faults_0 = state->faults;
+    const paper_arm_table1_real q0 = q[0];
+    const paper_arm_table1_real q1 = q[1];
+    const paper_arm_table1_real dq0 = dq[0];
+    const paper_arm_table1_real dq1 = dq[1];
+    const paper_arm_table1_real qr0 = qr[0];
+    const paper_arm_table1_real qr1 = qr[1];
+    const paper_arm_table1_real dqr0 = dqr[0];
+    const paper_arm_table1_real dqr1 = dqr[1];
+    const paper_arm_table1_real ddqr0 = ddqr[0];
+    const paper_arm_table1_real ddqr1 = ddqr[1];
+    const int t0 = isfinite(ddqr0) && isfinite(ddqr1) && isfinite(dq0) && isfinite(dq1) && isfinite(dqr0) && isfinite(dqr1) && isfinite(q0) && isfinite(q1) && isfinite(qr0) && isfinite(qr1) && isfinite(t);
+    const paper_arm_table1_real t1 = PAPER_ARM_TABLE1_SIN(q1);
+    const paper_arm_table1_real t2 = PAPER_ARM_TABLE1_R(0.05494)*t1;
+    const paper_arm_table1_real t3 = PAPER_ARM_TABLE1_SIN(q0);
+    const paper_arm_table1_real t4 = PAPER_ARM_TABLE1_R(9.8)*t3;
+    const paper_arm_table1_real t5 = PAPER_ARM_TABLE1_COS(q1);
+    const paper_arm_table1_real t6 = PAPER_ARM_TABLE1_R(0.05494)*t5;
+    const paper_arm_table1_real t7 = t6 + PAPER_ARM_TABLE1_R(0.053537);
+    const paper_arm_table1_real t8 = PAPER_ARM_TABLE1_COS(q0);
+    const paper_arm_table1_real t9 = PAPER_ARM_TABLE1_R(9.8)*t8;
+    const paper_arm_table1_real t10 = t2*t4 - t7*t9;
+    const paper_arm_table1_real t11 = ((t0) ? PAPER_ARM_TABLE1_FMIN(p_tau_max_0, PAPER_ARM_TABLE1_FMAX(-p_tau_max_0, -p_kd_0*(dq0 - dqr0) - p_kp_0*(q0 - qr0) - t10)) : s_tau_prev_0);
+    const paper_arm_table1_real t12 = t1*t4 - t5*t9;
+    const paper_arm_table1_real t13 = PAPER_ARM_TABLE1_R(0.05494)*t12;
+    const paper_arm_table1_real t14 = ((t0) ? PAPER_ARM_TABLE1_FMIN(p_tau_max_1, PAPER_ARM_TABLE1_FMAX(-p_tau_max_1, -p_kd_1*(dq1 - dqr1) - p_kp_1*(q1 - qr1) - t13)) : s_tau_prev_1);
+    state->tau_prev[0] = t11;
+    state->tau_prev[1] = t14;
+    state->faults = ((!t0 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);
+    tau[0] = t11;
+    tau[1] = t14;
 }

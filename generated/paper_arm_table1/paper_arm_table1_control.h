@@ -21,11 +21,14 @@ typedef double paper_arm_table1_real;
 #endif
 #endif
 
+#include <stdint.h>   /* int32_t: the state's counters and flags */
+
 #define PAPER_ARM_TABLE1_DOF 2
 #define PAPER_ARM_TABLE1_BFASMC_NN_STEP_TAU_SIZE 2
 #define PAPER_ARM_TABLE1_FNTSMC_LESO_STEP_TAU_SIZE 2
 #define PAPER_ARM_TABLE1_LADRC_STEP_TAU_SIZE 2
 #define PAPER_ARM_TABLE1_COMPUTED_TORQUE_STEP_TAU_SIZE 2
+#define PAPER_ARM_TABLE1_PD_GRAVITY_STEP_TAU_SIZE 2
 
 /* BFASMC-NN (Chen et al. 2026): parameters (gains) */
 typedef struct {
@@ -56,14 +59,14 @@ typedef struct {
 typedef struct {
     paper_arm_table1_real W[20][2];  /* RBF weights W_hat (node, joint), row-major [N m] */
     paper_arm_table1_real k_hat[2];  /* reaching-phase adaptive gain, frozen at t_bar [N m] */
-    paper_arm_table1_real phase[2];  /* 0 = reaching phase, 1 = barrier phase (latched) [-] */
+    int32_t phase[2];  /* 0 = reaching phase, 1 = barrier phase (latched) [-] */
     paper_arm_table1_real t_bar[2];  /* time of the switch to the barrier, -1 before it [s] */
-    paper_arm_table1_real violations[2];  /* samples with |s| >= eps after the switch [-] */
+    int32_t violations[2];  /* samples with |s| >= eps after the switch [-] */
     paper_arm_table1_real s[2];  /* diagnostic: sliding variable of this sample [rad] */
     paper_arm_table1_real k[2];  /* diagnostic: switching gain in force this sample [N m] */
     paper_arm_table1_real gamma_hat[2];  /* diagnostic: NN estimate of the lumped disturbance [N m] */
     paper_arm_table1_real tau_prev[2];  /* torque applied at the previous step [N m] */
-    paper_arm_table1_real faults;  /* steps with a non-finite input (held the previous torque) */
+    int32_t faults;  /* steps with a non-finite input (held the previous torque), stops at 2147483647 [-] */
 } paper_arm_table1_bfasmc_nn_state;
 
 /* FNTSMC-LESO (Ding et al. 2023, ref. [41]): parameters (gains) */
@@ -86,7 +89,7 @@ typedef struct {
     paper_arm_table1_real f_hat[2];  /* diagnostic: corrected total-disturbance estimate z3 of this sample [rad/s^2] */
     paper_arm_table1_real s[2];  /* diagnostic: sliding variable of this sample [rad] */
     paper_arm_table1_real tau_prev[2];  /* torque applied at the previous step [N m] */
-    paper_arm_table1_real faults;  /* steps with a non-finite input (held the previous torque) */
+    int32_t faults;  /* steps with a non-finite input (held the previous torque), stops at 2147483647 [-] */
 } paper_arm_table1_fntsmc_leso_state;
 
 /* LADRC (Ding & Wu 2019, ref. [42]): parameters (gains) */
@@ -105,7 +108,7 @@ typedef struct {
     paper_arm_table1_real z[2][3];  /* LESO estimate per joint, predicted for the next sample: z1 [rad], z2 [rad/s], z3 total disturbance [rad/s^2] */
     paper_arm_table1_real f_hat[2];  /* diagnostic: corrected total-disturbance estimate z3 of this sample [rad/s^2] */
     paper_arm_table1_real tau_prev[2];  /* torque applied at the previous step [N m] */
-    paper_arm_table1_real faults;  /* steps with a non-finite input (held the previous torque) */
+    int32_t faults;  /* steps with a non-finite input (held the previous torque), stops at 2147483647 [-] */
 } paper_arm_table1_ladrc_state;
 
 /* Computed torque (derived model): parameters (gains) */
@@ -119,8 +122,22 @@ typedef struct {
 /* Computed torque (derived model): controller state */
 typedef struct {
     paper_arm_table1_real tau_prev[2];  /* torque applied at the previous step [N m] */
-    paper_arm_table1_real faults;  /* steps with a non-finite input (held the previous torque) */
+    int32_t faults;  /* steps with a non-finite input (held the previous torque), stops at 2147483647 [-] */
 } paper_arm_table1_computed_torque_state;
+
+/* PD + gravity compensation: parameters (gains) */
+typedef struct {
+    paper_arm_table1_real kp[2];  /* proportional gain Kp [N m/rad] */
+    paper_arm_table1_real kd[2];  /* derivative gain Kd [N m s/rad] */
+    paper_arm_table1_real dt;  /* sample time [s] */
+    paper_arm_table1_real tau_max[2];  /* actuator torque limits [N m] */
+} paper_arm_table1_pd_gravity_params;
+
+/* PD + gravity compensation: controller state */
+typedef struct {
+    paper_arm_table1_real tau_prev[2];  /* torque applied at the previous step [N m] */
+    int32_t faults;  /* steps with a non-finite input (held the previous torque), stops at 2147483647 [-] */
+} paper_arm_table1_pd_gravity_state;
 
 /* paper_arm_table1_bfasmc_nn_init: BFASMC-NN (Chen et al. 2026): default parameters. s = e + lam |e'|^gam tanh(e'); tau =
  * dM (q_d'' - psi(e') - K_s s) + W^T Phi(x) - k sw(s); k = k_hat (k_hat' = delta exp(alpha
@@ -246,6 +263,36 @@ void paper_arm_table1_computed_torque_reset(const paper_arm_table1_computed_torq
  *   tau (2, written): torque to apply, saturated to +-tau_max [N m]
  */
 void paper_arm_table1_computed_torque_step(const paper_arm_table1_computed_torque_params *params, paper_arm_table1_computed_torque_state *state, paper_arm_table1_real t, const paper_arm_table1_real *q, const paper_arm_table1_real *dq, const paper_arm_table1_real *qr, const paper_arm_table1_real *dqr, const paper_arm_table1_real *ddqr, paper_arm_table1_real *tau);
+
+/* paper_arm_table1_pd_gravity_init: PD + gravity compensation: default parameters. tau = G(q) - Kp e - Kd e' with the
+ * derived G(q); no friction compensation.
+ *   params (struct paper_arm_table1_pd_gravity_params, written): PD + gravity compensation: parameters (gains)
+ */
+void paper_arm_table1_pd_gravity_init(paper_arm_table1_pd_gravity_params *params);
+
+/* paper_arm_table1_pd_gravity_reset: PD + gravity compensation: state at the first measurement (q, dq).
+ *   params (struct paper_arm_table1_pd_gravity_params): PD + gravity compensation: parameters (gains)
+ *   q (2): measured joint angles [rad]
+ *   dq (2): measured joint velocities [rad/s]
+ *   state (struct paper_arm_table1_pd_gravity_state, written): PD + gravity compensation: controller state
+ */
+void paper_arm_table1_pd_gravity_reset(const paper_arm_table1_pd_gravity_params *params, const paper_arm_table1_real *q, const paper_arm_table1_real *dq, paper_arm_table1_pd_gravity_state *state);
+
+/* paper_arm_table1_pd_gravity_step: PD + gravity compensation: one control step. Computes the torque from the current state,
+ * then updates the state (observers, adaptation) with the saturated torque. A NaN or
+ * infinite input holds the previous torque and the state, and counts a fault.
+ *   params (struct paper_arm_table1_pd_gravity_params): PD + gravity compensation: parameters (gains)
+ *   state (struct paper_arm_table1_pd_gravity_state): PD + gravity compensation: controller state
+ *   t (scalar): time [s]
+ *   q (2): measured joint angles [rad]
+ *   dq (2): measured joint velocities [rad/s]
+ *   qr (2): reference joint angles [rad]
+ *   dqr (2): reference joint velocities [rad/s]
+ *   ddqr (2): reference joint accelerations [rad/s^2]
+ *   state (struct paper_arm_table1_pd_gravity_state, written): PD + gravity compensation: controller state
+ *   tau (2, written): torque to apply, saturated to +-tau_max [N m]
+ */
+void paper_arm_table1_pd_gravity_step(const paper_arm_table1_pd_gravity_params *params, paper_arm_table1_pd_gravity_state *state, paper_arm_table1_real t, const paper_arm_table1_real *q, const paper_arm_table1_real *dq, const paper_arm_table1_real *qr, const paper_arm_table1_real *dqr, const paper_arm_table1_real *ddqr, paper_arm_table1_real *tau);
 
 #ifdef __cplusplus
 }

@@ -3,13 +3,21 @@
 # from robot file paper_arm_table1.yaml (sha256 e3a30624073a0cecdac2f9d5e12653e4f79772c665e2fac2558a45f5f6a5c6d8).
 # Do not edit: run `derive` on the robot file to regenerate.
 """controllers of paper_arm_table1"""
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping  # noqa: F401
 from math import acos, asin, atan, atan2, cos, exp, isfinite, log, sin, sqrt, tan, tanh  # noqa: F401
+from typing import Any  # noqa: F401
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = [
     'DOF',
     'LAWS',
+    'GAIN_SETS',
+    'INPUT_GAIN_RANGE',
+    'TUNABLE',
     'bfasmc_nn_init',
     'bfasmc_nn_reset',
     'bfasmc_nn_step',
@@ -22,6 +30,9 @@ __all__ = [
     'computed_torque_init',
     'computed_torque_reset',
     'computed_torque_step',
+    'pd_gravity_init',
+    'pd_gravity_reset',
+    'pd_gravity_step',
 ]
 
 DOF = 2
@@ -33,10 +44,252 @@ LAWS = {
     'fntsmc_leso': {'label': 'FNTSMC-LESO', 'title': 'FNTSMC-LESO (Ding et al. 2023, ref. [41])', 'in_paper': True},
     'ladrc': {'label': 'LADRC', 'title': 'LADRC (Ding & Wu 2019, ref. [42])', 'in_paper': True},
     'computed_torque': {'label': 'computed torque (not in the paper)', 'title': 'Computed torque (derived model)', 'in_paper': False},
+    'pd_gravity': {'label': 'PD + gravity', 'title': 'PD + gravity compensation', 'in_paper': False},
+}
+
+#: Named gain sets: set -> law -> field -> value (vector fields as lists of floats, flattened
+#: row-major; scalar fields as floats); every parameter but dt and tau_max.  "robot": derived
+#: from this robot (what X_init returns, docs/gains.md); "paper": the laws' declared defaults
+#: (Table 2 of the paper for its three laws).
+GAIN_SETS = {
+    'robot': {
+        'bfasmc_nn': {
+            'lam': [0.05, 0.05],
+            'gam': [1.5, 1.5],
+            'delta_m': [0.004830435238, 0.002764815722],
+            'psi_mode': 0.0,
+            'rho_min': 0.01,
+            'psi_max': 200.0,
+            'k_s': [0.0, 0.0],
+            'delta': [1.0, 1.0],
+            'alpha': [1.0, 1.0],
+            'L': [0.1, 0.1],
+            'eps': [0.005, 0.005],
+            'phi_frac': [0.05, 0.05],
+            'centres': [-1.0, -0.8947368421052632, -0.7894736842105263, -0.6842105263157895, -0.5789473684210527, -0.4736842105263158, -0.368421052631579, -0.26315789473684215, -0.1578947368421053, -0.052631578947368474, 0.05263157894736836, 0.1578947368421053, 0.26315789473684204, 0.368421052631579, 0.4736842105263157, 0.5789473684210527, 0.6842105263157894, 0.7894736842105263, 0.894736842105263, 1.0],
+            'rbf_width': 2.0,
+            'x_scale': [0.5, 0.5, 1.0, 1.0],
+            'eta': 20.0,
+            'sigma_w': 0.0,
+            'w_max': 2.0,
+            'learn_after_switch': 1.0,
+        },
+        'fntsmc_leso': {
+            'beta1': [0.05, 0.05],
+            'gamma1': [1.5, 1.5],
+            'k1': [1939.629358, 5286.38487],
+            'k2': [433.7143095, 1182.071593],
+            'rho': [0.5, 0.5],
+            'b0': [207.0206825, 361.6877581],
+            'wo': [249.1347817, 411.2958982],
+            'eso_velocity': 0.0,
+        },
+        'ladrc': {
+            'wo': [249.1347817, 411.2958982],
+            'wc': [62.28369543, 102.8239745],
+            'b0': [207.0206825, 361.6877581],
+            'setpoint_form': 0.0,
+            'discrete_gains': 1.0,
+        },
+        'computed_torque': {
+            'wn': [20.22849665, 43.97864011],
+            'zeta': [1.0, 1.0],
+        },
+        'pd_gravity': {
+            'kp': [18.738508, 29.23176],
+            'kd': [1.852684193, 1.329361705],
+        },
+    },
+    'paper': {
+        'bfasmc_nn': {
+            'lam': [0.05, 0.05],
+            'gam': [1.5, 1.5],
+            'delta_m': [0.016666666666666666, 0.016666666666666666],
+            'psi_mode': 0.0,
+            'rho_min': 0.01,
+            'psi_max': 200.0,
+            'k_s': [0.0, 0.0],
+            'delta': [1.0, 1.0],
+            'alpha': [1.0, 1.0],
+            'L': [0.1, 0.1],
+            'eps': [0.005, 0.005],
+            'phi_frac': [0.05, 0.05],
+            'centres': [-1.0, -0.8947368421052632, -0.7894736842105263, -0.6842105263157895, -0.5789473684210527, -0.4736842105263158, -0.368421052631579, -0.26315789473684215, -0.1578947368421053, -0.052631578947368474, 0.05263157894736836, 0.1578947368421053, 0.26315789473684204, 0.368421052631579, 0.4736842105263157, 0.5789473684210527, 0.6842105263157894, 0.7894736842105263, 0.894736842105263, 1.0],
+            'rbf_width': 2.0,
+            'x_scale': [0.5, 0.5, 1.0, 1.0],
+            'eta': 20.0,
+            'sigma_w': 0.0,
+            'w_max': 10.0,
+            'learn_after_switch': 0.0,
+        },
+        'fntsmc_leso': {
+            'beta1': [0.05, 0.05],
+            'gamma1': [1.5, 1.5],
+            'k1': [1000.0, 1000.0],
+            'k2': [200.0, 200.0],
+            'rho': [0.5, 0.5],
+            'b0': [60.0, 60.0],
+            'wo': [300.0, 300.0],
+            'eso_velocity': 0.0,
+        },
+        'ladrc': {
+            'wo': [300.0, 300.0],
+            'wc': [1000.0, 1000.0],
+            'b0': [60.0, 60.0],
+            'setpoint_form': 0.0,
+            'discrete_gains': 1.0,
+        },
+        'computed_torque': {
+            'wn': [50.0, 50.0],
+            'zeta': [1.0, 1.0],
+        },
+        'pd_gravity': {
+            'kp': [100.0, 100.0],
+            'kd': [10.0, 10.0],
+        },
+    },
+}
+
+#: The range of diag(M(q)^-1) over the grid of the joint-limit box, and the rule for b0.
+INPUT_GAIN_RANGE = {
+    'diag_Minv_min': [103.1750278, 103.938949],
+    'diag_Minv_max': [415.386978, 1258.604552],
+    'grid_points_per_joint': 201,
+    'rule': 'b0_i = sqrt(g_min_i g_max_i), delta_m_i = 1/b0_i, with [g_min_i, g_max_i] the range of (M(q)^-1)_ii over a grid of the joint-limit box',
+}
+
+#: The gains `tune` searches: law -> field -> {"low", "high", "scale"} (per element for a
+#: vector field; "log" or "linear"), from the law's registry entry and this robot's defaults.
+TUNABLE = {
+    'bfasmc_nn': {
+        'lam': {
+            'low': [0.005000000000000001, 0.005000000000000001],
+            'high': [0.5, 0.5],
+            'scale': 'log',
+        },
+        'gam': {
+            'low': [1.1, 1.1],
+            'high': [1.9, 1.9],
+            'scale': 'linear',
+        },
+        'delta_m': {
+            'low': [0.0014491305713999999, 0.0008294447166],
+            'high': [0.014491305714000001, 0.008294447166],
+            'scale': 'log',
+        },
+        'delta': {
+            'low': [0.1, 0.1],
+            'high': [10.0, 10.0],
+            'scale': 'log',
+        },
+        'alpha': {
+            'low': [0.1, 0.1],
+            'high': [10.0, 10.0],
+            'scale': 'log',
+        },
+        'L': {
+            'low': [0.010000000000000002, 0.010000000000000002],
+            'high': [1.0, 1.0],
+            'scale': 'log',
+        },
+        'eps': {
+            'low': [0.001, 0.001],
+            'high': [0.025, 0.025],
+            'scale': 'log',
+        },
+        'eta': {
+            'low': 2.0,
+            'high': 200.0,
+            'scale': 'log',
+        },
+        'w_max': {
+            'low': 0.2,
+            'high': 20.0,
+            'scale': 'log',
+        },
+    },
+    'fntsmc_leso': {
+        'beta1': {
+            'low': [0.005000000000000001, 0.005000000000000001],
+            'high': [0.5, 0.5],
+            'scale': 'log',
+        },
+        'gamma1': {
+            'low': [1.1, 1.1],
+            'high': [1.9, 1.9],
+            'scale': 'linear',
+        },
+        'k1': {
+            'low': [193.9629358, 528.638487],
+            'high': [19396.293579999998, 52863.8487],
+            'scale': 'log',
+        },
+        'k2': {
+            'low': [43.371430950000004, 118.2071593],
+            'high': [4337.143095, 11820.715929999998],
+            'scale': 'log',
+        },
+        'rho': {
+            'low': [0.2, 0.2],
+            'high': [0.9, 0.9],
+            'scale': 'linear',
+        },
+        'b0': {
+            'low': [62.106204749999996, 108.50632743],
+            'high': [621.0620475, 1085.0632743],
+            'scale': 'log',
+        },
+        'wo': {
+            'low': [24.91347817, 41.12958982000001],
+            'high': [2491.347817, 4112.958982],
+            'scale': 'log',
+        },
+    },
+    'ladrc': {
+        'wo': {
+            'low': [24.91347817, 41.12958982000001],
+            'high': [2491.347817, 4112.958982],
+            'scale': 'log',
+        },
+        'wc': {
+            'low': [6.228369543, 10.282397450000001],
+            'high': [622.8369543, 1028.239745],
+            'scale': 'log',
+        },
+        'b0': {
+            'low': [62.106204749999996, 108.50632743],
+            'high': [621.0620475, 1085.0632743],
+            'scale': 'log',
+        },
+    },
+    'computed_torque': {
+        'wn': {
+            'low': [2.0228496650000003, 4.397864011],
+            'high': [202.2849665, 439.78640110000003],
+            'scale': 'log',
+        },
+        'zeta': {
+            'low': [0.3, 0.3],
+            'high': [3.0, 3.0],
+            'scale': 'linear',
+        },
+    },
+    'pd_gravity': {
+        'kp': {
+            'low': [1.8738508, 2.923176],
+            'high': [187.38508, 292.3176],
+            'scale': 'log',
+        },
+        'kd': {
+            'low': [0.18526841930000001, 0.1329361705],
+            'high': [18.52684193, 13.29361705],
+            'scale': 'log',
+        },
+    },
 }
 
 
-def _floats(name, values, size):
+def _floats(name: str, values: Any, size: int) -> list[float]:
     """The elements of a 1-D input as plain Python floats (scalar maths is fastest on them)."""
     if type(values) is np.ndarray and values.shape == (size,) and values.dtype == np.float64:
         return values.tolist()        # the common case, without the checks below
@@ -46,17 +299,25 @@ def _floats(name, values, size):
     return values.tolist()
 
 
-def _sin(x):
+def _ints(name: str, values: Any, size: int) -> list[int]:
+    """The elements of a 1-D integer input (a counter, a flag) as plain Python ints."""
+    values = np.asarray(values).reshape(-1)
+    if values.size != size:
+        raise ValueError(f"{name} must have {size} elements, got {values.size}")
+    return [int(v) for v in values.tolist()]
+
+
+def _sin(x: float) -> float:
     """math.sin, but NaN for an infinite argument (math.sin raises; C returns NaN)."""
     return sin(x) if -_INF < x < _INF else _NAN
 
 
-def _cos(x):
+def _cos(x: float) -> float:
     """math.cos, but NaN for an infinite argument."""
     return cos(x) if -_INF < x < _INF else _NAN
 
 
-def _tan(x):
+def _tan(x: float) -> float:
     """math.tan, but NaN for an infinite argument."""
     return tan(x) if -_INF < x < _INF else _NAN
 
@@ -64,31 +325,31 @@ def _tan(x):
 _INF, _NAN = float("inf"), float("nan")
 
 
-def _sign(x):
+def _sign(x: float) -> float:
     """sign(x) with sign(0) = sign(NaN) = 0, as the C."""
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
 
 
-def _fmin(a, b):
+def _fmin(a: float, b: float) -> float:
     """C99 fmin: a NaN argument is ignored."""
     return b if (a != a or b < a) else a
 
 
-def _fmax(a, b):
+def _fmax(a: float, b: float) -> float:
     """C99 fmax: a NaN argument is ignored."""
     return b if (a != a or b > a) else a
 
 
-def _batched(function, *arrays):
+def _batched(function: Callable[..., Any], *inputs: Any) -> np.ndarray:
     """Evaluate a function of 1-D inputs over leading (batch) dimensions."""
-    arrays = [np.asarray(a, dtype=float) for a in arrays]
+    arrays = [np.asarray(a, dtype=float) for a in inputs]
     batch = np.broadcast_shapes(*(a.shape[:-1] for a in arrays))
-    arrays = [np.broadcast_to(a, batch + a.shape[-1:]).reshape(-1, a.shape[-1]) for a in arrays]
-    results = [function(*row) for row in zip(*arrays)]
+    rows = [np.broadcast_to(a, batch + a.shape[-1:]).reshape(-1, a.shape[-1]) for a in arrays]
+    results = [function(*row) for row in zip(*rows)]
     return np.array(results).reshape(batch + np.shape(results[0]))
 
 
-def bfasmc_nn_init():
+def bfasmc_nn_init() -> dict[str, float | np.ndarray]:
     """BFASMC-NN (Chen et al. 2026): default parameters. s = e + lam |e'|^gam tanh(e'); tau =
     dM (q_d'' - psi(e') - K_s s) + W^T Phi(x) - k sw(s); k = k_hat (k_hat' = delta exp(alpha
     |s|) |s|) until |s| <= eps/2, then L |s|/(eps - |s|); W' = -eta (Phi s^T + sigma_w W),
@@ -96,10 +357,14 @@ def bfasmc_nn_init():
 
     returns params (dict): BFASMC-NN (Chen et al. 2026): parameters (gains)
     """
-    return {"lam": np.array([0.05, 0.05]), "gam": np.array([1.5, 1.5]), "delta_m": np.array([0.016666666666666666, 0.016666666666666666]), "psi_mode": 0.0, "rho_min": 0.01, "psi_max": 200.0, "k_s": np.array([0.0, 0.0]), "delta": np.array([1.0, 1.0]), "alpha": np.array([1.0, 1.0]), "L": np.array([0.1, 0.1]), "eps": np.array([0.005, 0.005]), "phi_frac": np.array([0.05, 0.05]), "centres": np.array([-1.0, -0.8947368421052632, -0.7894736842105263, -0.6842105263157895, -0.5789473684210527, -0.4736842105263158, -0.368421052631579, -0.26315789473684215, -0.1578947368421053, -0.052631578947368474, 0.05263157894736836, 0.1578947368421053, 0.26315789473684204, 0.368421052631579, 0.4736842105263157, 0.5789473684210527, 0.6842105263157894, 0.7894736842105263, 0.894736842105263, 1.0]), "rbf_width": 2.0, "x_scale": np.array([0.5, 0.5, 1.0, 1.0]), "eta": 20.0, "sigma_w": 0.0, "w_max": 10.0, "learn_after_switch": 0.0, "dt": 0.0001, "tau_max": np.array([2.0, 2.0])}
+    return {"lam": np.array([0.05, 0.05]), "gam": np.array([1.5, 1.5]), "delta_m": np.array([0.004830435238, 0.002764815722]), "psi_mode": 0.0, "rho_min": 0.01, "psi_max": 200.0, "k_s": np.array([0.0, 0.0]), "delta": np.array([1.0, 1.0]), "alpha": np.array([1.0, 1.0]), "L": np.array([0.1, 0.1]), "eps": np.array([0.005, 0.005]), "phi_frac": np.array([0.05, 0.05]), "centres": np.array([-1.0, -0.8947368421052632, -0.7894736842105263, -0.6842105263157895, -0.5789473684210527, -0.4736842105263158, -0.368421052631579, -0.26315789473684215, -0.1578947368421053, -0.052631578947368474, 0.05263157894736836, 0.1578947368421053, 0.26315789473684204, 0.368421052631579, 0.4736842105263157, 0.5789473684210527, 0.6842105263157894, 0.7894736842105263, 0.894736842105263, 1.0]), "rbf_width": 2.0, "x_scale": np.array([0.5, 0.5, 1.0, 1.0]), "eta": 20.0, "sigma_w": 0.0, "w_max": 2.0, "learn_after_switch": 1.0, "dt": 0.0001, "tau_max": np.array([2.0, 2.0])}
 
 
-def bfasmc_nn_reset(params, q, dq):
+def bfasmc_nn_reset(
+    params: Mapping[str, Any],
+    q: ArrayLike,
+    dq: ArrayLike,
+) -> dict[str, float | np.ndarray]:
     """BFASMC-NN (Chen et al. 2026): state at the first measurement (q, dq).
 
     params (dict): BFASMC-NN (Chen et al. 2026): parameters (gains)
@@ -107,10 +372,19 @@ def bfasmc_nn_reset(params, q, dq):
     dq (array (2,)): measured joint velocities [rad/s]
     returns state (dict): BFASMC-NN (Chen et al. 2026): controller state
     """
-    return {"W": np.array([[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]]), "k_hat": np.array([0.0, 0.0]), "phase": np.array([0.0, 0.0]), "t_bar": np.array([-1.0, -1.0]), "violations": np.array([0.0, 0.0]), "s": np.array([0.0, 0.0]), "k": np.array([0.0, 0.0]), "gamma_hat": np.array([0.0, 0.0]), "tau_prev": np.array([0.0, 0.0]), "faults": 0.0}
+    return {"W": np.array([[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]]), "k_hat": np.array([0.0, 0.0]), "phase": np.array([0, 0]), "t_bar": np.array([-1.0, -1.0]), "violations": np.array([0, 0]), "s": np.array([0.0, 0.0]), "k": np.array([0.0, 0.0]), "gamma_hat": np.array([0.0, 0.0]), "tau_prev": np.array([0.0, 0.0]), "faults": 0}
 
 
-def bfasmc_nn_step(params, state, t, q, dq, qr, dqr, ddqr):
+def bfasmc_nn_step(
+    params: Mapping[str, Any],
+    state: Mapping[str, Any],
+    t: float,
+    q: ArrayLike,
+    dq: ArrayLike,
+    qr: ArrayLike,
+    dqr: ArrayLike,
+    ddqr: ArrayLike,
+) -> tuple[dict[str, float | np.ndarray], np.ndarray]:
     """BFASMC-NN (Chen et al. 2026): one control step. Computes the torque from the current
     state, then updates the state (observers, adaptation) with the saturated torque. A NaN
     or infinite input holds the previous torque and the state, and counts a fault.
@@ -149,14 +423,14 @@ def bfasmc_nn_step(params, state, t, q, dq, qr, dqr, ddqr):
     p_tau_max_0, p_tau_max_1 = _floats('params.tau_max', params["tau_max"], 2)
     s_W_0, s_W_1, s_W_2, s_W_3, s_W_4, s_W_5, s_W_6, s_W_7, s_W_8, s_W_9, s_W_10, s_W_11, s_W_12, s_W_13, s_W_14, s_W_15, s_W_16, s_W_17, s_W_18, s_W_19, s_W_20, s_W_21, s_W_22, s_W_23, s_W_24, s_W_25, s_W_26, s_W_27, s_W_28, s_W_29, s_W_30, s_W_31, s_W_32, s_W_33, s_W_34, s_W_35, s_W_36, s_W_37, s_W_38, s_W_39 = _floats('state.W', state["W"], 40)
     s_k_hat_0, s_k_hat_1 = _floats('state.k_hat', state["k_hat"], 2)
-    s_phase_0, s_phase_1 = _floats('state.phase', state["phase"], 2)
+    s_phase_0, s_phase_1 = _ints('state.phase', state["phase"], 2)
     s_t_bar_0, s_t_bar_1 = _floats('state.t_bar', state["t_bar"], 2)
-    s_violations_0, s_violations_1 = _floats('state.violations', state["violations"], 2)
+    s_violations_0, s_violations_1 = _ints('state.violations', state["violations"], 2)
     s_s_0, s_s_1 = _floats('state.s', state["s"], 2)
     s_k_0, s_k_1 = _floats('state.k', state["k"], 2)
     s_gamma_hat_0, s_gamma_hat_1 = _floats('state.gamma_hat', state["gamma_hat"], 2)
     s_tau_prev_0, s_tau_prev_1 = _floats('state.tau_prev', state["tau_prev"], 2)
-    s_faults_0 = float(state["faults"])
+    s_faults_0 = int(state["faults"])
     t = float(t)
     q0, q1 = _floats('q', q, 2)
     dq0, dq1 = _floats('dq', dq, 2)
@@ -172,8 +446,8 @@ def bfasmc_nn_step(params, state, t, q, dq, qr, dqr, ddqr):
     t6 = t5**p_gam_0
     t7 = p_lam_0*t4*t6 + t2
     t8 = abs(t7)
-    t9 = (1.0 if (t8 <= (0.5)*p_eps_0) or (s_phase_0 > 0.5) else 0.0)
-    t10 = (0.0 if t1 and (t9 <= 0.5) else 1.0)
+    t9 = (1 if (t8 <= (0.5)*p_eps_0) or (s_phase_0 > 0.5) else 0)
+    t10 = (0 if t1 and (t9 <= 0.5) else 1)
     t11 = p_dt_0*t10
     t12 = p_eta_0*p_sigma_w_0
     t13 = (0.5)/(p_rbf_width_0*p_rbf_width_0)
@@ -254,8 +528,8 @@ def bfasmc_nn_step(params, state, t, q, dq, qr, dqr, ddqr):
     t88 = t87**p_gam_1
     t89 = p_lam_1*t86*t88 + t16
     t90 = abs(t89)
-    t91 = (1.0 if (t90 <= (0.5)*p_eps_1) or (s_phase_1 > 0.5) else 0.0)
-    t92 = (0.0 if t1 and (t91 <= 0.5) else 1.0)
+    t91 = (1 if (t90 <= (0.5)*p_eps_1) or (s_phase_1 > 0.5) else 0)
+    t92 = (0 if t1 and (t91 <= 0.5) else 1)
     t93 = p_dt_0*t92
     t94 = s_W_1 + t93*(-s_W_1*t12 - t25*t89)
     t95 = s_W_3 + t93*(-s_W_3*t12 - t28*t89)
@@ -297,20 +571,24 @@ def bfasmc_nn_step(params, state, t, q, dq, qr, dqr, ddqr):
     t131 = (1.0/p_lam_1)
     t132 = (_fmin(p_psi_max_0, _fmax(t127, t131*t21/_fmax(p_rho_min_0, p_gam_1*t87**(p_gam_1 - 1.0)*abs(t86) + t88*(1.0 - (t86*t86))))) if t126 else t131*t87**(2.0 - p_gam_1)*_sign(t21)/p_gam_1)
     t133 = (_fmin(p_tau_max_1, _fmax(-p_tau_max_1, p_delta_m_1*(ddqr1 - p_k_s_1*t89 - t132) - t121*t130 + t123)) if t0 else s_tau_prev_1)
-    return {"W": np.array([[(t26*t85 if t0 else s_W_0), (t115*t94 if t0 else s_W_1)], [(t29*t85 if t0 else s_W_2), (t115*t95 if t0 else s_W_3)], [(t32*t85 if t0 else s_W_4), (t115*t96 if t0 else s_W_5)], [(t35*t85 if t0 else s_W_6), (t115*t97 if t0 else s_W_7)], [(t38*t85 if t0 else s_W_8), (t115*t98 if t0 else s_W_9)], [(t41*t85 if t0 else s_W_10), (t115*t99 if t0 else s_W_11)], [(t44*t85 if t0 else s_W_12), (t100*t115 if t0 else s_W_13)], [(t47*t85 if t0 else s_W_14), (t101*t115 if t0 else s_W_15)], [(t50*t85 if t0 else s_W_16), (t102*t115 if t0 else s_W_17)], [(t53*t85 if t0 else s_W_18), (t103*t115 if t0 else s_W_19)], [(t56*t85 if t0 else s_W_20), (t104*t115 if t0 else s_W_21)], [(t59*t85 if t0 else s_W_22), (t105*t115 if t0 else s_W_23)], [(t62*t85 if t0 else s_W_24), (t106*t115 if t0 else s_W_25)], [(t65*t85 if t0 else s_W_26), (t107*t115 if t0 else s_W_27)], [(t68*t85 if t0 else s_W_28), (t108*t115 if t0 else s_W_29)], [(t71*t85 if t0 else s_W_30), (t109*t115 if t0 else s_W_31)], [(t74*t85 if t0 else s_W_32), (t110*t115 if t0 else s_W_33)], [(t77*t85 if t0 else s_W_34), (t111*t115 if t0 else s_W_35)], [(t80*t85 if t0 else s_W_36), (t112*t115 if t0 else s_W_37)], [(t83*t85 if t0 else s_W_38), (t113*t115 if t0 else s_W_39)]]), "k_hat": np.array([(p_dt_0*(0.0 if t116 else p_delta_0*t8*exp(p_alpha_0*_fmin(10.0, t8))) + s_k_hat_0 if t0 else s_k_hat_0), (p_dt_0*(0.0 if t117 else p_delta_1*t90*exp(p_alpha_1*_fmin(10.0, t90))) + s_k_hat_1 if t0 else s_k_hat_1)]), "phase": np.array([(t9 if t0 else s_phase_0), (t91 if t0 else s_phase_1)]), "t_bar": np.array([((t if t116 and (s_phase_0 <= 0.5) else s_t_bar_0) if t0 else s_t_bar_0), ((t if t117 and (s_phase_1 <= 0.5) else s_t_bar_1) if t0 else s_t_bar_1)]), "violations": np.array([(s_violations_0 + (1.0 if t116 and (p_eps_0 <= t8) else 0.0) if t0 else s_violations_0), (s_violations_1 + (1.0 if t117 and (p_eps_1 <= t90) else 0.0) if t0 else s_violations_1)]), "s": np.array([(t7 if t0 else s_s_0), (t89 if t0 else s_s_1)]), "k": np.array([(t119 if t0 else s_k_0), (t121 if t0 else s_k_1)]), "gamma_hat": np.array([(t122 if t0 else s_gamma_hat_0), (t123 if t0 else s_gamma_hat_1)]), "tau_prev": np.array([t129, t133]), "faults": (s_faults_0 if t0 else s_faults_0 + 1.0)}, np.array([t129, t133])
+    return {"W": np.array([[(t26*t85 if t0 else s_W_0), (t115*t94 if t0 else s_W_1)], [(t29*t85 if t0 else s_W_2), (t115*t95 if t0 else s_W_3)], [(t32*t85 if t0 else s_W_4), (t115*t96 if t0 else s_W_5)], [(t35*t85 if t0 else s_W_6), (t115*t97 if t0 else s_W_7)], [(t38*t85 if t0 else s_W_8), (t115*t98 if t0 else s_W_9)], [(t41*t85 if t0 else s_W_10), (t115*t99 if t0 else s_W_11)], [(t44*t85 if t0 else s_W_12), (t100*t115 if t0 else s_W_13)], [(t47*t85 if t0 else s_W_14), (t101*t115 if t0 else s_W_15)], [(t50*t85 if t0 else s_W_16), (t102*t115 if t0 else s_W_17)], [(t53*t85 if t0 else s_W_18), (t103*t115 if t0 else s_W_19)], [(t56*t85 if t0 else s_W_20), (t104*t115 if t0 else s_W_21)], [(t59*t85 if t0 else s_W_22), (t105*t115 if t0 else s_W_23)], [(t62*t85 if t0 else s_W_24), (t106*t115 if t0 else s_W_25)], [(t65*t85 if t0 else s_W_26), (t107*t115 if t0 else s_W_27)], [(t68*t85 if t0 else s_W_28), (t108*t115 if t0 else s_W_29)], [(t71*t85 if t0 else s_W_30), (t109*t115 if t0 else s_W_31)], [(t74*t85 if t0 else s_W_32), (t110*t115 if t0 else s_W_33)], [(t77*t85 if t0 else s_W_34), (t111*t115 if t0 else s_W_35)], [(t80*t85 if t0 else s_W_36), (t112*t115 if t0 else s_W_37)], [(t83*t85 if t0 else s_W_38), (t113*t115 if t0 else s_W_39)]]), "k_hat": np.array([(p_dt_0*(0.0 if t116 else p_delta_0*t8*exp(p_alpha_0*_fmin(10.0, t8))) + s_k_hat_0 if t0 else s_k_hat_0), (p_dt_0*(0.0 if t117 else p_delta_1*t90*exp(p_alpha_1*_fmin(10.0, t90))) + s_k_hat_1 if t0 else s_k_hat_1)]), "phase": np.array([(t9 if t0 else s_phase_0), (t91 if t0 else s_phase_1)]), "t_bar": np.array([((t if t116 and (s_phase_0 <= 0.5) else s_t_bar_0) if t0 else s_t_bar_0), ((t if t117 and (s_phase_1 <= 0.5) else s_t_bar_1) if t0 else s_t_bar_1)]), "violations": np.array([((s_violations_0 + 1 if t116 and (p_eps_0 <= t8) and (s_violations_0 < 2147483647) else s_violations_0) if t0 else s_violations_0), ((s_violations_1 + 1 if t117 and (p_eps_1 <= t90) and (s_violations_1 < 2147483647) else s_violations_1) if t0 else s_violations_1)]), "s": np.array([(t7 if t0 else s_s_0), (t89 if t0 else s_s_1)]), "k": np.array([(t119 if t0 else s_k_0), (t121 if t0 else s_k_1)]), "gamma_hat": np.array([(t122 if t0 else s_gamma_hat_0), (t123 if t0 else s_gamma_hat_1)]), "tau_prev": np.array([t129, t133]), "faults": (s_faults_0 + 1 if not t0 and (s_faults_0 < 2147483647) else s_faults_0)}, np.array([t129, t133])
 
 
-def fntsmc_leso_init():
+def fntsmc_leso_init() -> dict[str, float | np.ndarray]:
     """FNTSMC-LESO (Ding et al. 2023, ref. [41]): default parameters. s = e + beta1
     sig^gamma1(e'); u = (q_d'' - z3 - sig^(2-gamma1)(e')/(beta1 gamma1) - k1 s - k2
     sig^rho(s))/b0; discrete current-form LESO on y = q.
 
     returns params (dict): FNTSMC-LESO (Ding et al. 2023, ref. [41]): parameters (gains)
     """
-    return {"beta1": np.array([0.05, 0.05]), "gamma1": np.array([1.5, 1.5]), "k1": np.array([1000.0, 1000.0]), "k2": np.array([200.0, 200.0]), "rho": np.array([0.5, 0.5]), "b0": np.array([60.0, 60.0]), "wo": np.array([300.0, 300.0]), "eso_velocity": 0.0, "dt": 0.0001, "tau_max": np.array([2.0, 2.0])}
+    return {"beta1": np.array([0.05, 0.05]), "gamma1": np.array([1.5, 1.5]), "k1": np.array([1939.629358, 5286.38487]), "k2": np.array([433.7143095, 1182.071593]), "rho": np.array([0.5, 0.5]), "b0": np.array([207.0206825, 361.6877581]), "wo": np.array([249.1347817, 411.2958982]), "eso_velocity": 0.0, "dt": 0.0001, "tau_max": np.array([2.0, 2.0])}
 
 
-def fntsmc_leso_reset(params, q, dq):
+def fntsmc_leso_reset(
+    params: Mapping[str, Any],
+    q: ArrayLike,
+    dq: ArrayLike,
+) -> dict[str, float | np.ndarray]:
     """FNTSMC-LESO (Ding et al. 2023, ref. [41]): state at the first measurement (q, dq).
 
     params (dict): FNTSMC-LESO (Ding et al. 2023, ref. [41]): parameters (gains)
@@ -320,10 +598,19 @@ def fntsmc_leso_reset(params, q, dq):
     """
     q0, q1 = _floats('q', q, 2)
     dq0, dq1 = _floats('dq', dq, 2)
-    return {"z": np.array([[q0, dq0, 0.0], [q1, dq1, 0.0]]), "f_hat": np.array([0.0, 0.0]), "s": np.array([0.0, 0.0]), "tau_prev": np.array([0.0, 0.0]), "faults": 0.0}
+    return {"z": np.array([[q0, dq0, 0.0], [q1, dq1, 0.0]]), "f_hat": np.array([0.0, 0.0]), "s": np.array([0.0, 0.0]), "tau_prev": np.array([0.0, 0.0]), "faults": 0}
 
 
-def fntsmc_leso_step(params, state, t, q, dq, qr, dqr, ddqr):
+def fntsmc_leso_step(
+    params: Mapping[str, Any],
+    state: Mapping[str, Any],
+    t: float,
+    q: ArrayLike,
+    dq: ArrayLike,
+    qr: ArrayLike,
+    dqr: ArrayLike,
+    ddqr: ArrayLike,
+) -> tuple[dict[str, float | np.ndarray], np.ndarray]:
     """FNTSMC-LESO (Ding et al. 2023, ref. [41]): one control step. Computes the torque from
     the current state, then updates the state (observers, adaptation) with the saturated
     torque. A NaN or infinite input holds the previous torque and the state, and counts a
@@ -354,7 +641,7 @@ def fntsmc_leso_step(params, state, t, q, dq, qr, dqr, ddqr):
     s_f_hat_0, s_f_hat_1 = _floats('state.f_hat', state["f_hat"], 2)
     s_s_0, s_s_1 = _floats('state.s', state["s"], 2)
     s_tau_prev_0, s_tau_prev_1 = _floats('state.tau_prev', state["tau_prev"], 2)
-    s_faults_0 = float(state["faults"])
+    s_faults_0 = int(state["faults"])
     t = float(t)
     q0, q1 = _floats('q', q, 2)
     dq0, dq1 = _floats('dq', dq, 2)
@@ -393,20 +680,24 @@ def fntsmc_leso_step(params, state, t, q, dq, qr, dqr, ddqr):
     t29 = p_b0_1*t28
     t30 = (t16 if t0 else s_tau_prev_0)
     t31 = (t28 if t0 else s_tau_prev_1)
-    return {"z": np.array([[(p_dt_0*t11 + t17*t5 + t3 + t5*t8 if t0 else s_z_0), (p_dt_0*t17 + p_dt_0*t8 + t11 if t0 else s_z_1), (t8 if t0 else s_z_2)], [(p_dt_0*t23 + t20 + t22*t5 + t29*t5 if t0 else s_z_3), (p_dt_0*t22 + p_dt_0*t29 + t23 if t0 else s_z_4), (t22 if t0 else s_z_5)]]), "f_hat": np.array([(t8 if t0 else s_f_hat_0), (t22 if t0 else s_f_hat_1)]), "s": np.array([(t15 if t0 else s_s_0), (t27 if t0 else s_s_1)]), "tau_prev": np.array([t30, t31]), "faults": (s_faults_0 if t0 else s_faults_0 + 1.0)}, np.array([t30, t31])
+    return {"z": np.array([[(p_dt_0*t11 + t17*t5 + t3 + t5*t8 if t0 else s_z_0), (p_dt_0*t17 + p_dt_0*t8 + t11 if t0 else s_z_1), (t8 if t0 else s_z_2)], [(p_dt_0*t23 + t20 + t22*t5 + t29*t5 if t0 else s_z_3), (p_dt_0*t22 + p_dt_0*t29 + t23 if t0 else s_z_4), (t22 if t0 else s_z_5)]]), "f_hat": np.array([(t8 if t0 else s_f_hat_0), (t22 if t0 else s_f_hat_1)]), "s": np.array([(t15 if t0 else s_s_0), (t27 if t0 else s_s_1)]), "tau_prev": np.array([t30, t31]), "faults": (s_faults_0 + 1 if not t0 and (s_faults_0 < 2147483647) else s_faults_0)}, np.array([t30, t31])
 
 
-def ladrc_init():
+def ladrc_init() -> dict[str, float | np.ndarray]:
     """LADRC (Ding & Wu 2019, ref. [42]): default parameters. u = (kp (q_d - z1) + kd (q_d' -
     z2) + q_d'' - z3)/b0 (set-point form: -kd z2 instead of kd (q_d' - z2)); discrete
     current-form LESO on y = q.
 
     returns params (dict): LADRC (Ding & Wu 2019, ref. [42]): parameters (gains)
     """
-    return {"wo": np.array([300.0, 300.0]), "wc": np.array([1000.0, 1000.0]), "b0": np.array([60.0, 60.0]), "setpoint_form": 0.0, "discrete_gains": 1.0, "dt": 0.0001, "tau_max": np.array([2.0, 2.0])}
+    return {"wo": np.array([249.1347817, 411.2958982]), "wc": np.array([62.28369543, 102.8239745]), "b0": np.array([207.0206825, 361.6877581]), "setpoint_form": 0.0, "discrete_gains": 1.0, "dt": 0.0001, "tau_max": np.array([2.0, 2.0])}
 
 
-def ladrc_reset(params, q, dq):
+def ladrc_reset(
+    params: Mapping[str, Any],
+    q: ArrayLike,
+    dq: ArrayLike,
+) -> dict[str, float | np.ndarray]:
     """LADRC (Ding & Wu 2019, ref. [42]): state at the first measurement (q, dq).
 
     params (dict): LADRC (Ding & Wu 2019, ref. [42]): parameters (gains)
@@ -416,10 +707,19 @@ def ladrc_reset(params, q, dq):
     """
     q0, q1 = _floats('q', q, 2)
     dq0, dq1 = _floats('dq', dq, 2)
-    return {"z": np.array([[q0, dq0, 0.0], [q1, dq1, 0.0]]), "f_hat": np.array([0.0, 0.0]), "tau_prev": np.array([0.0, 0.0]), "faults": 0.0}
+    return {"z": np.array([[q0, dq0, 0.0], [q1, dq1, 0.0]]), "f_hat": np.array([0.0, 0.0]), "tau_prev": np.array([0.0, 0.0]), "faults": 0}
 
 
-def ladrc_step(params, state, t, q, dq, qr, dqr, ddqr):
+def ladrc_step(
+    params: Mapping[str, Any],
+    state: Mapping[str, Any],
+    t: float,
+    q: ArrayLike,
+    dq: ArrayLike,
+    qr: ArrayLike,
+    dqr: ArrayLike,
+    ddqr: ArrayLike,
+) -> tuple[dict[str, float | np.ndarray], np.ndarray]:
     """LADRC (Ding & Wu 2019, ref. [42]): one control step. Computes the torque from the
     current state, then updates the state (observers, adaptation) with the saturated torque.
     A NaN or infinite input holds the previous torque and the state, and counts a fault.
@@ -445,7 +745,7 @@ def ladrc_step(params, state, t, q, dq, qr, dqr, ddqr):
     s_z_0, s_z_1, s_z_2, s_z_3, s_z_4, s_z_5 = _floats('state.z', state["z"], 6)
     s_f_hat_0, s_f_hat_1 = _floats('state.f_hat', state["f_hat"], 2)
     s_tau_prev_0, s_tau_prev_1 = _floats('state.tau_prev', state["tau_prev"], 2)
-    s_faults_0 = float(state["faults"])
+    s_faults_0 = int(state["faults"])
     t = float(t)
     q0, q1 = _floats('q', q, 2)
     dq0, dq1 = _floats('dq', dq, 2)
@@ -489,19 +789,23 @@ def ladrc_step(params, state, t, q, dq, qr, dqr, ddqr):
     t34 = p_b0_1*t33
     t35 = (t20 if t0 else s_tau_prev_0)
     t36 = (t33 if t0 else s_tau_prev_1)
-    return {"z": np.array([[(p_dt_0*t17 + t21*t5 + t3 + t5*t8 if t0 else s_z_0), (p_dt_0*t21 + p_dt_0*t8 + t17 if t0 else s_z_1), (t8 if t0 else s_z_2)], [(p_dt_0*t31 + t24 + t26*t5 + t34*t5 if t0 else s_z_3), (p_dt_0*t26 + p_dt_0*t34 + t31 if t0 else s_z_4), (t26 if t0 else s_z_5)]]), "f_hat": np.array([(t8 if t0 else s_f_hat_0), (t26 if t0 else s_f_hat_1)]), "tau_prev": np.array([t35, t36]), "faults": (s_faults_0 if t0 else s_faults_0 + 1.0)}, np.array([t35, t36])
+    return {"z": np.array([[(p_dt_0*t17 + t21*t5 + t3 + t5*t8 if t0 else s_z_0), (p_dt_0*t21 + p_dt_0*t8 + t17 if t0 else s_z_1), (t8 if t0 else s_z_2)], [(p_dt_0*t31 + t24 + t26*t5 + t34*t5 if t0 else s_z_3), (p_dt_0*t26 + p_dt_0*t34 + t31 if t0 else s_z_4), (t26 if t0 else s_z_5)]]), "f_hat": np.array([(t8 if t0 else s_f_hat_0), (t26 if t0 else s_f_hat_1)]), "tau_prev": np.array([t35, t36]), "faults": (s_faults_0 + 1 if not t0 and (s_faults_0 < 2147483647) else s_faults_0)}, np.array([t35, t36])
 
 
-def computed_torque_init():
+def computed_torque_init() -> dict[str, float | np.ndarray]:
     """Computed torque (derived model): default parameters. tau = M(q) (q_d'' - Kd e' - Kp e) +
     C(q, dq) dq + G(q) + F(dq), Kp = wn^2, Kd = 2 zeta wn.
 
     returns params (dict): Computed torque (derived model): parameters (gains)
     """
-    return {"wn": np.array([50.0, 50.0]), "zeta": np.array([1.0, 1.0]), "dt": 0.0001, "tau_max": np.array([2.0, 2.0])}
+    return {"wn": np.array([20.22849665, 43.97864011]), "zeta": np.array([1.0, 1.0]), "dt": 0.0001, "tau_max": np.array([2.0, 2.0])}
 
 
-def computed_torque_reset(params, q, dq):
+def computed_torque_reset(
+    params: Mapping[str, Any],
+    q: ArrayLike,
+    dq: ArrayLike,
+) -> dict[str, float | np.ndarray]:
     """Computed torque (derived model): state at the first measurement (q, dq).
 
     params (dict): Computed torque (derived model): parameters (gains)
@@ -509,10 +813,19 @@ def computed_torque_reset(params, q, dq):
     dq (array (2,)): measured joint velocities [rad/s]
     returns state (dict): Computed torque (derived model): controller state
     """
-    return {"tau_prev": np.array([0.0, 0.0]), "faults": 0.0}
+    return {"tau_prev": np.array([0.0, 0.0]), "faults": 0}
 
 
-def computed_torque_step(params, state, t, q, dq, qr, dqr, ddqr):
+def computed_torque_step(
+    params: Mapping[str, Any],
+    state: Mapping[str, Any],
+    t: float,
+    q: ArrayLike,
+    dq: ArrayLike,
+    qr: ArrayLike,
+    dqr: ArrayLike,
+    ddqr: ArrayLike,
+) -> tuple[dict[str, float | np.ndarray], np.ndarray]:
     """Computed torque (derived model): one control step. Computes the torque from the current
     state, then updates the state (observers, adaptation) with the saturated torque. A NaN
     or infinite input holds the previous torque and the state, and counts a fault.
@@ -532,7 +845,7 @@ def computed_torque_step(params, state, t, q, dq, qr, dqr, ddqr):
     p_zeta_0, p_zeta_1 = _floats('params.zeta', params["zeta"], 2)
     p_tau_max_0, p_tau_max_1 = _floats('params.tau_max', params["tau_max"], 2)
     s_tau_prev_0, s_tau_prev_1 = _floats('state.tau_prev', state["tau_prev"], 2)
-    s_faults_0 = float(state["faults"])
+    s_faults_0 = int(state["faults"])
     t = float(t)
     q0, q1 = _floats('q', q, 2)
     dq0, dq1 = _floats('dq', dq, 2)
@@ -565,4 +878,82 @@ def computed_torque_step(params, state, t, q, dq, qr, dqr, ddqr):
     t23 = 0.002*dq1 + 0.01*_sign(dq1)
     t24 = t12 - t23
     t25 = (_fmin(p_tau_max_1, _fmax(-p_tau_max_1, -t24)) if t0 else s_tau_prev_1)
-    return {"tau_prev": np.array([t22, t25]), "faults": (s_faults_0 if t0 else s_faults_0 + 1.0)}, np.array([t22, t25])
+    return {"tau_prev": np.array([t22, t25]), "faults": (s_faults_0 + 1 if not t0 and (s_faults_0 < 2147483647) else s_faults_0)}, np.array([t22, t25])
+
+
+def pd_gravity_init() -> dict[str, float | np.ndarray]:
+    """PD + gravity compensation: default parameters. tau = G(q) - Kp e - Kd e' with the
+    derived G(q); no friction compensation.
+
+    returns params (dict): PD + gravity compensation: parameters (gains)
+    """
+    return {"kp": np.array([18.738508, 29.23176]), "kd": np.array([1.852684193, 1.329361705]), "dt": 0.0001, "tau_max": np.array([2.0, 2.0])}
+
+
+def pd_gravity_reset(
+    params: Mapping[str, Any],
+    q: ArrayLike,
+    dq: ArrayLike,
+) -> dict[str, float | np.ndarray]:
+    """PD + gravity compensation: state at the first measurement (q, dq).
+
+    params (dict): PD + gravity compensation: parameters (gains)
+    q (array (2,)): measured joint angles [rad]
+    dq (array (2,)): measured joint velocities [rad/s]
+    returns state (dict): PD + gravity compensation: controller state
+    """
+    return {"tau_prev": np.array([0.0, 0.0]), "faults": 0}
+
+
+def pd_gravity_step(
+    params: Mapping[str, Any],
+    state: Mapping[str, Any],
+    t: float,
+    q: ArrayLike,
+    dq: ArrayLike,
+    qr: ArrayLike,
+    dqr: ArrayLike,
+    ddqr: ArrayLike,
+) -> tuple[dict[str, float | np.ndarray], np.ndarray]:
+    """PD + gravity compensation: one control step. Computes the torque from the current state,
+    then updates the state (observers, adaptation) with the saturated torque. A NaN or
+    infinite input holds the previous torque and the state, and counts a fault.
+
+    params (dict): PD + gravity compensation: parameters (gains)
+    state (dict): PD + gravity compensation: controller state
+    t (float): time [s]
+    q (array (2,)): measured joint angles [rad]
+    dq (array (2,)): measured joint velocities [rad/s]
+    qr (array (2,)): reference joint angles [rad]
+    dqr (array (2,)): reference joint velocities [rad/s]
+    ddqr (array (2,)): reference joint accelerations [rad/s^2]
+    returns state (dict): PD + gravity compensation: controller state
+    returns tau (array (2,)): torque to apply, saturated to +-tau_max [N m]
+    """
+    p_kp_0, p_kp_1 = _floats('params.kp', params["kp"], 2)
+    p_kd_0, p_kd_1 = _floats('params.kd', params["kd"], 2)
+    p_tau_max_0, p_tau_max_1 = _floats('params.tau_max', params["tau_max"], 2)
+    s_tau_prev_0, s_tau_prev_1 = _floats('state.tau_prev', state["tau_prev"], 2)
+    s_faults_0 = int(state["faults"])
+    t = float(t)
+    q0, q1 = _floats('q', q, 2)
+    dq0, dq1 = _floats('dq', dq, 2)
+    qr0, qr1 = _floats('qr', qr, 2)
+    dqr0, dqr1 = _floats('dqr', dqr, 2)
+    ddqr0, ddqr1 = _floats('ddqr', ddqr, 2)
+    t0 = isfinite(ddqr0) and isfinite(ddqr1) and isfinite(dq0) and isfinite(dq1) and isfinite(dqr0) and isfinite(dqr1) and isfinite(q0) and isfinite(q1) and isfinite(qr0) and isfinite(qr1) and isfinite(t)
+    t1 = _sin(q1)
+    t2 = 0.05494*t1
+    t3 = _sin(q0)
+    t4 = 9.8*t3
+    t5 = _cos(q1)
+    t6 = 0.05494*t5
+    t7 = t6 + 0.053537
+    t8 = _cos(q0)
+    t9 = 9.8*t8
+    t10 = t2*t4 - t7*t9
+    t11 = (_fmin(p_tau_max_0, _fmax(-p_tau_max_0, -p_kd_0*(dq0 - dqr0) - p_kp_0*(q0 - qr0) - t10)) if t0 else s_tau_prev_0)
+    t12 = t1*t4 - t5*t9
+    t13 = 0.05494*t12
+    t14 = (_fmin(p_tau_max_1, _fmax(-p_tau_max_1, -p_kd_1*(dq1 - dqr1) - p_kp_1*(q1 - qr1) - t13)) if t0 else s_tau_prev_1)
+    return {"tau_prev": np.array([t11, t14]), "faults": (s_faults_0 + 1 if not t0 and (s_faults_0 < 2147483647) else s_faults_0)}, np.array([t11, t14])
