@@ -230,15 +230,3 @@ def _per_joint(value, n: int, where: str, fail) -> tuple:
             fail(where, f"expected {n} numbers (one per joint), got {len(value)}")
         return tuple(float(x) for x in value)
     return (float(value),) * n
-
-
-def per_joint_vector(value, n: int, where: str, fail) -> np.ndarray:
-    """A study value for every joint: one number for all, or a list of n."""
-    array = np.asarray(value, dtype=float)
-    if array.ndim == 0:
-        return np.full(n, float(array))
-    if array.size != n:
-        fail(where, f"expected {n} numbers (one per joint) or one number, got {array.size}")
-    if not np.all(np.isfinite(array)):
-        fail(where, "expected finite numbers")
-    return array

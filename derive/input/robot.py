@@ -8,19 +8,25 @@ centre of mass, in the axes of frame i.
 """
 from __future__ import annotations
 
-import ast
 import contextvars
-import difflib
 import hashlib
 import keyword
-import math
-import operator
 import re
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
 import yaml
+
+from ...fields import Invalid as _Invalid
+from ...fields import clip as _clip
+from ...fields import found as _found
+from ...fields import join as _join
+from ...fields import mapping as _mapping
+from ...fields import nonnegative as _nonnegative
+from ...fields import number as _number
+from ...fields import vector as _vector
+from ...fields import yaml_message as _yaml_message
 
 Vec3 = tuple[float, float, float]
 Mat3 = tuple[Vec3, Vec3, Vec3]
@@ -164,103 +170,13 @@ def _inertia_check(data: object) -> str:
     return value
 
 
-def _clip(text: str, limit: int = 200) -> str:
-    """At most `limit` characters of a value in a message (never a whole file)."""
-    return text if len(text) <= limit else text[:limit] + f"... ({len(text)} characters)"
-
-
-class _Invalid(Exception):
-    def __init__(self, field: str, message: str):
-        super().__init__(field, message)
-        self.field, self.message = field, message
-
-
-def _yaml_message(exc: yaml.YAMLError) -> str:
-    mark, problem = getattr(exc, "problem_mark", None), getattr(exc, "problem", None)
-    if mark is None or problem is None:
-        return "malformed YAML: " + " ".join(str(exc).split())   # keep it to one line
-    return f"malformed YAML at line {mark.line + 1}, column {mark.column + 1}: {problem}"
-
-
-def _join(parent: str, key: str) -> str:
-    return f"{parent}.{key}" if parent else key
-
-
-def _found(value: object) -> str:
-    """Describe a value the way a YAML author wrote it, for 'expected X, got Y' messages."""
-    if value is None:
-        return "nothing"
-    if isinstance(value, bool):
-        return f"a boolean ({str(value).lower()})"
-    if isinstance(value, dict):
-        return "a mapping"
-    if isinstance(value, list):
-        return f"a list of {len(value)} item{'' if len(value) == 1 else 's'}" if value else "an empty list"
-    return _clip(repr(value))
-
-
-# --- Numbers: literals or small expressions such as "pi/2" -------------------------------
-
-_BINARY = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
-           ast.Div: operator.truediv, ast.Pow: operator.pow}
-_UNARY = {ast.UAdd: operator.pos, ast.USub: operator.neg}
-_NAMES = {"pi": math.pi, "inf": math.inf}   # inf only survives where limits allow it
-
-
-def _evaluate(node: ast.AST) -> float:
-    """Evaluate a whitelisted arithmetic expression tree; anything else is a ValueError."""
-    if isinstance(node, ast.Constant) and type(node.value) in (int, float):   # not bool/complex
-        return float(node.value)
-    if isinstance(node, ast.Name) and node.id in _NAMES:
-        return _NAMES[node.id]
-    if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
-        return _UNARY[type(node.op)](_evaluate(node.operand))
-    if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
-        result = _BINARY[type(node.op)](_evaluate(node.left), _evaluate(node.right))
-        if isinstance(result, complex):   # e.g. (-8)**(1/3)
-            raise ArithmeticError("the result is not a real number")
-        return result
-    raise ValueError(node)
-
-
-def _number(value: object, field: str, *, finite: bool = True) -> float:
-    # bool is a subclass of int, but a YAML `true` is never meant as 1.
-    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
-        raise _Invalid(field, f"expected a number, got {_found(value)}")
-    try:
-        x = _evaluate(ast.parse(value.strip(), mode="eval").body) if isinstance(value, str) \
-            else float(value)
-    except (SyntaxError, ValueError, RecursionError):
-        raise _Invalid(field, f"expected a number, got {_found(value)}") from None
-    except OverflowError:
-        raise _Invalid(field, f"cannot evaluate {_found(value)}: the result is too large") from None
-    except ArithmeticError as exc:
-        raise _Invalid(field, f"cannot evaluate {_found(value)}: {exc}") from None
-    if math.isnan(x):
-        raise _Invalid(field, f"expected a number, got {_found(value)}")
-    if finite and math.isinf(x):
-        raise _Invalid(field, f"expected a finite number, got {_found(value)}")
-    return x
-
-
-def _nonnegative(value: object, field: str) -> float:
-    x = _number(value, field)
-    if x < 0:
-        raise _Invalid(field, f"expected a number >= 0, got {x:g}")
-    return x
-
+# --- Numbers: literals or small expressions such as "pi/2" (talon_robotics.fields) --------
 
 def _limit(value: object, field: str) -> float:
     x = _number(value, field, finite=False)
     if not x > 0:
         raise _Invalid(field, f"expected a number > 0 (.inf for no limit), got {x:g}")
     return x
-
-
-def _vector(value: object, field: str, n: int = 3, *, finite: bool = True) -> tuple[float, ...]:
-    if not isinstance(value, list) or len(value) != n:
-        raise _Invalid(field, f"expected a list of {n} numbers, got {_found(value)}")
-    return tuple(_number(x, f"{field}[{i}]", finite=finite) for i, x in enumerate(value))
 
 
 def _range(value: object, field: str) -> tuple[float, float]:
@@ -348,32 +264,11 @@ def _dh(value: object, field: str) -> str:
 
 # --- Mappings -----------------------------------------------------------------------------
 
-def _fields(value: object, field: str, allowed: dict, required: tuple[str, ...]) -> dict:
-    """Check a mapping's keys against the schema; unknown keys are reported before missing
-    ones, since a misspelt key is usually both."""
-    if not isinstance(value, dict):
-        raise _Invalid(field, f"expected a mapping (fields: {', '.join(allowed)}), "
-                              f"got {_found(value)}")
-    for key in value:
-        if key not in allowed:
-            raise _Invalid(_join(field, str(key)), _unknown(str(key), allowed))
-    for key in required:
-        if key not in value:
-            raise _Invalid(_join(field, key), "missing required field")
-    return value
-
-
-def _unknown(key: str, allowed: dict) -> str:
-    close = difflib.get_close_matches(key, allowed, n=1)
-    hint = f" (did you mean {close[0]!r}?)" if close else f"; expected one of {', '.join(allowed)}"
-    return f"unknown field {key!r}{hint}"
-
-
 def _record(cls: type, value: object, field: str, parsers: dict,
             required: tuple[str, ...] = (), defaults: dict | None = None):
     """Build dataclass cls from a mapping whose keys are parsed by parsers[key]; keys absent
     from the mapping take defaults, then the dataclass's own defaults."""
-    given = _fields(value, field, parsers, required)
+    given = _mapping(value, field, parsers, required)
     parsed = {key: parsers[key](v, _join(field, key)) for key, v in given.items()}
     return cls(**{**(defaults or {}), **parsed})
 
@@ -455,7 +350,7 @@ def _urdf_robot(data: dict, source: str, sha256: str) -> Robot:
     link, position, rpy), tip, name, gravity, payload, friction and limits per joint name,
     inertia_check."""
     from .urdf import load_urdf
-    _fields(data, "", _URDF_ROBOT, ("urdf",))
+    _mapping(data, "", _URDF_ROBOT, ("urdf",))
     urdf_path = Path(source).parent / _link_name(data["urdf"], "urdf")
     base_link, pose = _urdf_base(data.get("base"))
     parsed = {k: _URDF_ROBOT[k](v, k) for k, v in data.items() if k not in ("base", "inertia_check", "urdf")}
@@ -487,7 +382,7 @@ def _urdf_base(value: object) -> tuple:
         return None, BasePose()
     if isinstance(value, str):
         return _link_name(value, "base"), BasePose()
-    given = _fields(value, "base", {"link": _link_name, "position": _vector, "rpy": _vector}, ())
+    given = _mapping(value, "base", {"link": _link_name, "position": _vector, "rpy": _vector}, ())
     link = _link_name(given["link"], "base.link") if "link" in given else None
     pose = _record(BasePose, {k: v for k, v in given.items() if k != "link"}, "base",
                    dict.fromkeys(_names(BasePose), _vector))

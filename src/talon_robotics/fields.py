@@ -22,12 +22,17 @@ class Invalid(Exception):
 def yaml_message(exc: yaml.YAMLError) -> str:
     mark, problem = getattr(exc, "problem_mark", None), getattr(exc, "problem", None)
     if mark is None or problem is None:
-        return "malformed YAML: " + " ".join(str(exc).split())[:200]   # keep it to one line
+        return "malformed YAML: " + clip(" ".join(str(exc).split()))   # keep it to one line
     return f"malformed YAML at line {mark.line + 1}, column {mark.column + 1}: {problem}"
 
 
 def join(parent: str, key: str) -> str:
     return f"{parent}.{key}" if parent else key
+
+
+def clip(text: str, limit: int = 200) -> str:
+    """At most `limit` characters of a value in a message (never a whole file)."""
+    return text if len(text) <= limit else text[:limit] + f"... ({len(text)} characters)"
 
 
 def found(value: object) -> str:
@@ -41,8 +46,7 @@ def found(value: object) -> str:
         return "a mapping"
     if isinstance(value, list):
         return f"a list of {len(value)} item{'' if len(value) == 1 else 's'}" if value else "an empty list"
-    text = repr(value)
-    return text if len(text) <= 200 else text[:197] + "..."
+    return clip(repr(value))
 
 
 # --- Numbers: literals or small expressions such as "pi/2" -------------------------------
