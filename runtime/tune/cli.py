@@ -82,7 +82,7 @@ def parser() -> argparse.ArgumentParser:
                    help=f"w of the cost (default {CostWeights.chattering:g})")
     p.add_argument("--no-sweep", action="store_true", help="skip the chattering-weight sweep (no Pareto runs)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
-    p.add_argument("--version", action="version", version=f"tune (Talon) {__version__}")
+    p.add_argument("--version", action="version", version=f"tune {__version__}")
     return p
 
 
