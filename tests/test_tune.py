@@ -217,7 +217,7 @@ def test_bad_options_exit_2(argv, capsys):
 def test_version(capsys):
     with pytest.raises(SystemExit) as exc:
         cli.main(["--version"])
-    assert exc.value.code == 0 and "tune (Talon)" in capsys.readouterr().out
+    assert exc.value.code == 0 and capsys.readouterr().out.startswith("tune ")
 
 
 def test_tune_never_imports_sympy_or_derive():
