@@ -3,7 +3,7 @@ reference.py), for the paper arm and chains of 3, 6 and 7 joints in both DH conv
 import numpy as np
 import pytest
 from conftest import ROBOT_PARAMS
-from support.harness import relative_error
+from support.harness import comparisons, relative_error
 from support.reference import PinocchioReference, random_state
 
 TOLERANCE = 1e-9
@@ -13,22 +13,6 @@ STATES = 25
 def states(robot, count=STATES, seed=1):
     rng = np.random.default_rng(seed)
     return [random_state(robot, rng) for _ in range(count)]
-
-
-def comparisons(model, ref, q, dq, ddq, tau):
-    """(quantity, generated value, reference value) for one state."""
-    C = model.coriolis_matrix(q, dq)
-    return [
-        ("M", model.mass_matrix(q), ref.mass_matrix(q)),
-        ("C", C, ref.coriolis_matrix(q, dq)),
-        ("C dq", C @ dq, ref.coriolis_times_dq(q, dq)),
-        ("G", model.gravity_torque(q), ref.gravity_torque(q)),
-        ("F", model.friction_torque(dq), ref.friction_torque(dq)),
-        ("ID", model.inverse_dynamics(q, dq, ddq), ref.inverse_dynamics(q, dq, ddq)),
-        ("FD", model.forward_dynamics(q, dq, tau), ref.forward_dynamics(q, dq, tau)),
-        ("pose", model.end_effector_pose(q), ref.end_effector_pose(q)),
-        ("J", model.jacobian(q), ref.jacobian(q)),
-    ]
 
 
 def assert_agree(model, generated):

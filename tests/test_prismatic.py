@@ -3,7 +3,7 @@ joint, tests/support/reference.py), the Jacobian's prismatic column, the energy 
 and the robot file's `type` and `theta` fields."""
 import numpy as np
 import pytest
-from support.harness import ROOT, CModule, generate_file, relative_error
+from support.harness import ROOT, CModule, relative_error
 from support.reference import PinocchioReference, random_state
 from talon_robotics.derive.input.robot import RobotFileError, load_robot
 from test_dynamics_reference import TOLERANCE, comparisons
@@ -13,14 +13,8 @@ IDS = [p.stem for p in PRISMATIC_ROBOTS]
 
 
 @pytest.fixture(scope="module")
-def generated(tmp_path_factory):
-    cache = {}
-
-    def get(path):
-        if path not in cache:
-            cache[path] = generate_file(path, tmp_path_factory.mktemp(path.stem))
-        return cache[path]
-    return get
+def generated(generated_robots):
+    return generated_robots          # conftest's: each robot derived once per session
 
 
 def worst_errors(model, robot, count=20):

@@ -10,8 +10,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from support.harness import ROOT, CModule, generate, relative_error
-from support.reference import PinocchioReference
+from support.harness import ROOT, CModule, comparisons, generate, relative_error
 from support.urdf_reference import UrdfReference
 from talon_robotics.derive.codegen.backends import BACKENDS
 from talon_robotics.derive.codegen.module import Module
@@ -72,17 +71,7 @@ def worst_errors(model, ref, n, count=15, seed=5, error=relative_error):
     rng, worst = np.random.default_rng(seed), {}
     for _ in range(count):
         q, dq, ddq, tau = (rng.uniform(-1.5, 1.5, n) for _ in range(4))
-        C = model.coriolis_matrix(q, dq)
-        for name, actual, expected in [
-                ("M", model.mass_matrix(q), ref.mass_matrix(q)),
-                ("C", C, ref.coriolis_matrix(q, dq)),
-                ("C dq", C @ dq, ref.coriolis_times_dq(q, dq)),
-                ("G", model.gravity_torque(q), ref.gravity_torque(q)),
-                ("F", model.friction_torque(dq), ref.friction_torque(dq)),
-                ("ID", model.inverse_dynamics(q, dq, ddq), ref.inverse_dynamics(q, dq, ddq)),
-                ("FD", model.forward_dynamics(q, dq, tau), ref.forward_dynamics(q, dq, tau)),
-                ("pose", model.end_effector_pose(q), ref.end_effector_pose(q)),
-                ("J", model.jacobian(q), ref.jacobian(q))]:
+        for name, actual, expected in comparisons(model, ref, q, dq, ddq, tau):
             assert np.shape(actual) == np.shape(expected), name
             worst[name] = max(worst.get(name, 0.0), error(actual, expected))
     return worst

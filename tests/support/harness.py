@@ -160,3 +160,19 @@ def _unflatten(arg, flat):
         out[f.name] = chunk.reshape(f.shape).copy() if f.shape else float(chunk[0])
         start += f.size
     return out
+
+
+def comparisons(model, ref, q, dq, ddq, tau):
+    """(quantity, generated value, reference value) for one state."""
+    C = model.coriolis_matrix(q, dq)
+    return [
+        ("M", model.mass_matrix(q), ref.mass_matrix(q)),
+        ("C", C, ref.coriolis_matrix(q, dq)),
+        ("C dq", C @ dq, ref.coriolis_times_dq(q, dq)),
+        ("G", model.gravity_torque(q), ref.gravity_torque(q)),
+        ("F", model.friction_torque(dq), ref.friction_torque(dq)),
+        ("ID", model.inverse_dynamics(q, dq, ddq), ref.inverse_dynamics(q, dq, ddq)),
+        ("FD", model.forward_dynamics(q, dq, tau), ref.forward_dynamics(q, dq, tau)),
+        ("pose", model.end_effector_pose(q), ref.end_effector_pose(q)),
+        ("J", model.jacobian(q), ref.jacobian(q)),
+    ]
