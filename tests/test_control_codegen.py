@@ -3,6 +3,7 @@ closed-loop run of Case A on the paper arm; the C builds cleanly in double and f
 import numpy as np
 import pytest
 from support.harness import STRICT_FLAGS, CModule, import_by_path
+from support.numeric import rk4_step
 from talon_robotics.derive.control import registry
 from talon_robotics.derive.input.robot import DEFAULT_ROBOT
 
@@ -21,15 +22,6 @@ def reference(t):
     w = np.pi
     return (np.array([np.sin(w * t), np.cos(w * t)]), np.array([w * np.cos(w * t), -w * np.sin(w * t)]),
             np.array([-w * w * np.sin(w * t), -w * w * np.cos(w * t)]))
-
-
-def rk4(model, q, dq, tau, h):
-    def f(x):
-        return np.concatenate([x[2:], model.forward_dynamics(x[:2], x[2:], tau)])
-    x = np.concatenate([q, dq])
-    k1 = f(x); k2 = f(x + h / 2 * k1); k3 = f(x + h / 2 * k2); k4 = f(x + h * k3)
-    x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return x[:2], x[2:]
 
 
 @pytest.mark.parametrize("law", LAWS)
@@ -53,7 +45,7 @@ def test_c_and_python_controllers_give_the_same_torques(paper, law):
         state_py, tau_py = getattr(control, f"{law}_step")(params, state_py, t, q, dq, qr, dqr, ddqr)
         state_c, tau_c = c.call(f"{law}_step", params, state_c, t, q, dq, qr, dqr, ddqr)
         worst = max(worst, float(np.max(np.abs(tau_py - tau_c))))
-        q, dq = rk4(model, q, dq, tau_py + rng.normal(0, 0.15, 2), dt)
+        q, dq = rk4_step(model.forward_dynamics, q, dq, tau_py + rng.normal(0, 0.15, 2), dt)
     assert worst <= 1e-10, f"{law}: max |tau_python - tau_c| = {worst:.3e} N m"
     for key in state_py:
         np.testing.assert_allclose(np.asarray(state_c[key]), np.asarray(state_py[key]), rtol=1e-9, atol=1e-9)

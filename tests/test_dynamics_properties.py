@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from conftest import ROBOT_PARAMS
 from support.harness import ROOT, generate, relative_error
+from support.numeric import dh_transform, rk4_step
 from talon_robotics.derive.codegen import casadi as casadi_model
 from talon_robotics.derive.input.robot import Friction, load_robot
 
@@ -111,39 +112,17 @@ def test_friction_is_viscous_plus_coulomb_with_sign_of_zero_zero(robot):
 
 # ---- energy along a frictionless free motion --------------------------------------------
 
-def dh_matrix(dh, joint, q):
-    ct, st = np.cos(q + joint.offset), np.sin(q + joint.offset)
-    ca_, sa = np.cos(joint.alpha), np.sin(joint.alpha)
-    Rz = np.array([[ct, -st, 0, 0], [st, ct, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
-    Rx = np.array([[1, 0, 0, 0], [0, ca_, -sa, 0], [0, sa, ca_, 0], [0, 0, 0, 1]])
-    Tx, Tz = np.eye(4), np.eye(4)
-    Tx[0, 3], Tz[2, 3] = joint.a, joint.d
-    return Rz @ Tz @ Tx @ Rx if dh == "standard" else Rx @ Tx @ Rz @ Tz
-
-
 def potential_energy(robot, q):
     """V = -sum_i m_i g . p_ci in the base frame, the DH frames multiplied out in numpy."""
     g, T, V = np.array(robot.gravity), np.eye(4), 0.0
     for i, (joint, qi) in enumerate(zip(robot.joints, q)):
-        T = T @ dh_matrix(robot.dh, joint, qi)
+        T = T @ dh_transform(robot.dh, joint, qi).real
         point_masses = [(joint.mass, joint.com)]
         if i == robot.dof - 1:
             point_masses.append((robot.payload.mass, robot.payload.com))
         for m, com in point_masses:
             V -= m * g @ (T[:3, :3] @ com + T[:3, 3])
     return V
-
-
-def rk4(f, x, h, steps):
-    path = [x]
-    for _ in range(steps):
-        k1 = f(x)
-        k2 = f(x + h / 2 * k1)
-        k3 = f(x + h / 2 * k2)
-        k4 = f(x + h * k3)
-        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        path.append(x)
-    return path
 
 
 # Small arms only: each needs a derivation of its own (the frictionless copy).
@@ -165,10 +144,10 @@ def test_energy_is_conserved_in_frictionless_free_motion(path, tmp_path):
     n = robot.dof
     q0, dq0 = states(n, count=1, seed=11)[0]
 
-    def f(x):
-        return np.concatenate([x[n:], model.forward_dynamics(x[:n], x[n:], np.zeros(n))])
-
-    trajectory = rk4(f, np.concatenate([q0, dq0]), 1e-4, 5000)
+    q, dq, trajectory = q0, dq0, [np.concatenate([q0, dq0])]
+    for _ in range(5000):
+        q, dq = rk4_step(model.forward_dynamics, q, dq, np.zeros(n), 1e-4)
+        trajectory.append(np.concatenate([q, dq]))
     kinetic = np.array([x[n:] @ model.mass_matrix(x[:n]) @ x[n:] / 2 for x in trajectory])
     energy = kinetic + np.array([potential_energy(robot, x[:n]) for x in trajectory])
     drift = np.abs(energy - energy[0]).max()

@@ -33,6 +33,7 @@ import math
 import numpy as np
 import pytest
 import sympy as sp
+from support.numeric import rk4_step
 from support.reference import PinocchioReference
 from sympy.printing.numpy import NumPyPrinter
 from sympy.printing.pycode import PythonCodePrinter
@@ -155,13 +156,7 @@ REFERENCE = PinocchioReference(ROBOT)
 
 def arm_step(q, dq, tau, h):
     """One RK4 step of the Pinocchio arm, torque held."""
-    fd = REFERENCE.forward_dynamics
-    a1 = fd(q, dq, tau)
-    a2 = fd(q + h / 2 * dq, dq + h / 2 * a1, tau)
-    a3 = fd(q + h / 2 * (dq + h / 2 * a1), dq + h / 2 * a2, tau)
-    a4 = fd(q + h * (dq + h / 2 * a2), dq + h * a3, tau)
-    v2, v3, v4 = dq + h / 2 * a1, dq + h / 2 * a2, dq + h * a3
-    return q + h / 6 * (dq + 2 * v2 + 2 * v3 + v4), dq + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+    return rk4_step(REFERENCE.forward_dynamics, q, dq, tau, h)
 
 
 def double_integrator(b, f):

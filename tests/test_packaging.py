@@ -21,8 +21,9 @@ try:
     import tomllib
 except ModuleNotFoundError:      # Python 3.10
     import tomli as tomllib
-import talon_robotics
 from support.harness import ROOT
+
+import talon_robotics
 
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
 SETUPTOOLS = PYPROJECT["tool"]["setuptools"]

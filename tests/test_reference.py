@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support.numeric import dh_frames
 from support.reference import PinocchioReference, base_transform, random_state
 from talon_robotics.derive.input.robot import Friction, load_robot
 
@@ -47,36 +48,6 @@ def states(robot, count=3, seed=0):
 #
 # Everything is plain numpy that also works on complex numbers, so first derivatives come
 # from complex steps (exact to round-off: f'(x) = Im f(x + ih) / h for tiny h).
-
-def _rx(t):
-    c, s = np.cos(t), np.sin(t)
-    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1]], dtype=complex)
-
-
-def _rz(t):
-    c, s = np.cos(t), np.sin(t)
-    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], dtype=complex)
-
-
-def _tr(x, y, z):
-    T = np.eye(4, dtype=complex)
-    T[:3, 3] = x, y, z
-    return T
-
-
-def dh_frames(robot, q):
-    """[^0T_1, ..., ^0T_n] by multiplying the DH link transforms of the brief."""
-    T, frames = np.eye(4, dtype=complex), []
-    for j, qi in zip(robot.joints, q):
-        th = qi + j.offset
-        if robot.dh == "standard":
-            A = _rz(th) @ _tr(0, 0, j.d) @ _tr(j.a, 0, 0) @ _rx(j.alpha)
-        else:
-            A = _rx(j.alpha) @ _tr(j.a, 0, 0) @ _rz(th) @ _tr(0, 0, j.d)
-        T = T @ A
-        frames.append(T)
-    return frames
-
 
 def bodies(robot):
     """(frame index, mass, com, inertia about com): the links, then the payload point mass."""

@@ -20,6 +20,7 @@ from talon_robotics.derive.input.urdf import load_urdf
 from talon_robotics.derive.pipeline import derive_model
 from talon_robotics.runtime.models import import_by_path
 
+
 def _erd_robots() -> Path:
     """example-robot-data's robots/ folder (a cmeel package: data, no importable module)."""
     from importlib import metadata
