@@ -39,6 +39,7 @@ from sympy.printing.numpy import NumPyPrinter
 from sympy.printing.pycode import PythonCodePrinter
 from talon_robotics.derive.control import registry
 from talon_robotics.derive.control.law import ControlSymbols, IsFinite, wrap_law
+from talon_robotics.derive.control.parts import DT as DT_SYMBOL
 from talon_robotics.derive.input.robot import DEFAULT_ROBOT, load_robot
 from talon_robotics.derive.mechanics.chain import chain_from_robot
 from talon_robotics.derive.mechanics.dynamics import Dynamics
@@ -106,7 +107,7 @@ class Compiled:
                                  modules=modules, printer=printer, cse=cse)
         resets = [sp.sympify(e) for f in law.state for e in f.reset]
         self._reset = sp.lambdify([self.param_symbols, sym.q, sym.dq], resets,
-                                  modules=modules, printer=printer)
+                                  modules=modules, printer=printer, cse=cse)
 
     def params(self, **overrides) -> list[float]:
         values = []
@@ -233,7 +234,7 @@ def _case_a_run(name: str, noise: float):
 # ---- the laws as data --------------------------------------------------------------------
 
 def test_all_laws_in_order_with_well_formed_fields():
-    sym, _, _, _, raw = derivation()
+    sym, _, graph, _, raw = derivation()
     assert [law.name for law in raw] == LAW_NAMES
     for law in raw:
         assert law.n == N and len(law.tau) == N
@@ -245,12 +246,15 @@ def test_all_laws_in_order_with_well_formed_fields():
             assert "[" in f.doc and "]" in f.doc, f"{law.name}.{f.name}: the doc states no unit"
         for f in law.params:
             assert len(f.default) == f.size and all(math.isfinite(float(x)) for x in f.default)
-        allowed_reset = set(sym.q + sym.dq) | {s for f in law.params for s in law.param(f.name)}
+        # the wrapper's dt too: the LESO and PD gains held in the state are functions of it
+        allowed_reset = set(sym.q + sym.dq) | {s for f in law.params for s in law.param(f.name)} | {DT_SYMBOL}
         for f in law.state:
             assert len(f.reset) == f.size
             assert len(law.next_state[f.name]) == f.size, f"{law.name}.{f.name}"
-            for r in f.reset:
-                assert sp.sympify(r).free_symbols <= allowed_reset
+            for r in f.reset:   # graph-bound subterms (held gains) resolved to what they read
+                definitions = graph_definitions(graph, [r])
+                read = set().union(sp.sympify(r).free_symbols, *(e.free_symbols for _, e in definitions))
+                assert read - {s for s, _ in definitions} <= allowed_reset, f"{law.name}.{f.name}"
         assert set(law.next_state) == {f.name for f in law.state}
 
 

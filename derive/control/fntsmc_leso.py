@@ -6,7 +6,7 @@ from __future__ import annotations
 import sympy as sp
 
 from .law import ControlLaw, ControlSymbols, Field
-from .parts import errors, eso_correct, eso_fields, eso_predict, on, scalar, sig, vector
+from .parts import errors, eso_correct, eso_fields, eso_next_state, on, scalar, sig, vector
 
 
 def fntsmc_leso(chain, graph, dyn, sym: ControlSymbols) -> ControlLaw:
@@ -26,7 +26,7 @@ def fntsmc_leso(chain, graph, dyn, sym: ControlSymbols) -> ControlLaw:
         vector("wo", n, 300.0, "LESO bandwidth omega_o [rad/s]"),
         scalar("eso_velocity", 0, "e' from 0 = measured dq, 1 = LESO z2 [-]"),
     ]
-    law.state = eso_fields(sym) + [
+    law.state = eso_fields(law, sym, graph) + [
         Field("s", (n,), "diagnostic: sliding variable of this sample [rad]", reset=(0,) * n)]
     p = law.param
     beta1, gamma1, k1, k2, rho, b0 = p("beta1"), p("gamma1"), p("k1"), p("k2"), p("rho"), p("b0")
@@ -44,5 +44,5 @@ def fntsmc_leso(chain, graph, dyn, sym: ControlSymbols) -> ControlLaw:
         tau.append(u0 / b0[i])
         s_all.append(s)
     law.tau = tau
-    law.next_state = {"z": eso_predict(law, sym, z), "f_hat": [zi[2] for zi in z], "s": s_all}
+    law.next_state = {**eso_next_state(law, sym, z), "s": s_all}
     return law

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sympy as sp
 
 from .law import ControlLaw, ControlSymbols
-from .parts import DT, eso_correct, eso_fields, eso_predict, on, scalar, vector
+from .parts import DT, eso_correct, eso_fields, eso_next_state, held, on, scalar, vector
 
 
 def ladrc(chain, graph, dyn, sym: ControlSymbols) -> ControlLaw:
@@ -23,21 +23,29 @@ def ladrc(chain, graph, dyn, sym: ControlSymbols) -> ControlLaw:
         scalar("discrete_gains", 1, "1 = discrete-exact kp, kd (poles at exp(-wc dt)), "
                "0 = kp = wc^2, kd = 2 wc [-]"),
     ]
-    law.state = eso_fields(sym)
     p = law.param
     wc, b0 = p("wc"), p("b0")
     setpoint, exact = on(p("setpoint_form")[0]), on(p("discrete_gains")[0])
-
     g = graph
+    law.state = eso_fields(law, sym, g) + [
+        held("pd_gains", (n, 2), "PD gains on the estimates per joint: kp [1/s^2], kd [1/s]",
+             [k for i in range(n) for k in pd_gains(g, wc[i], exact)])]
+    gains = law.state_of("pd_gains")
     z = eso_correct(law, sym, g)
     tau = []
     for i in range(n):
-        zc = g.let(sp.exp(-wc[i] * DT))
-        kp = g.let(sp.Piecewise(((1 - zc) ** 2 / DT ** 2, exact), (wc[i] ** 2, True)))
-        kd = g.let(sp.Piecewise(((1 - zc) * (3 + zc) / (2 * DT), exact), (2 * wc[i], True)))
-        velocity = sp.Piecewise((-z[i][1], setpoint), (sym.dqr[i] - z[i][1], True))
+        kp, kd = gains[2 * i], gains[2 * i + 1]
+        # one expression for both forms, so the torque clip does not compute it twice
+        velocity = sp.Piecewise((0, setpoint), (sym.dqr[i], True)) - z[i][1]
         u0 = kp * (sym.qr[i] - z[i][0]) + kd * velocity + sym.ddqr[i]
-        tau.append((u0 - z[i][2]) / b0[i])
+        tau.append(g.let((u0 - z[i][2]) / b0[i]))   # named: the clip compares it twice
     law.tau = tau
-    law.next_state = {"z": eso_predict(law, sym, z), "f_hat": [zi[2] for zi in z]}
+    law.next_state = {**eso_next_state(law, sym, z), "pd_gains": gains}
     return law
+
+
+def pd_gains(g, wc, exact):
+    """kp, kd with the closed-loop poles at exp(-wc dt) (discrete-exact), or wc^2, 2 wc."""
+    zc = g.let(sp.exp(-wc * DT))
+    return (sp.Piecewise(((1 - zc) ** 2 / DT ** 2, exact), (wc ** 2, True)),
+            sp.Piecewise(((1 - zc) * (3 + zc) / (2 * DT), exact), (2 * wc, True)))

@@ -36,6 +36,14 @@ def on(flag):
     return flag > sp.Rational(1, 2)
 
 
+def held(name: str, shape: tuple, doc: str, values) -> Field:
+    """A state field computed from the parameters at reset and carried unchanged by every step
+    (its next value is itself): the parameter-only terms of a step, such as exponentials of
+    bandwidths, evaluated once per reset instead of once per sample.  A change of the
+    parameters they depend on takes effect at the next reset."""
+    return Field(name, shape, f"{doc}; from the parameters at reset, then held", reset=tuple(values))
+
+
 def vector(name: str, n: int, value, doc: str) -> Field:
     return Field(name, (n,), doc, (float(value),) * n)
 
@@ -53,27 +61,33 @@ def errors(sym: ControlSymbols):
 
 # ---- linear extended state observer ---------------------------------------------------------
 
-def eso_fields(sym: ControlSymbols) -> list[Field]:
+def eso_fields(law: ControlLaw, sym: ControlSymbols, g) -> list[Field]:
+    """The LESO's state: the predicted estimate, the diagnostic f_hat, and the observer gains,
+    computed from wo and dt at reset and held (``held``).  Needs the law's ``wo`` parameter."""
     n, reset = sym.n, []
     for i in range(n):
         reset += [sym.q[i], sym.dq[i], 0]
+    wo, gains = law.param("wo"), []
+    for i in range(n):
+        bz = g.let(sp.exp(-wo[i] * DT))
+        gains += [1 - bz ** 3, 3 * (1 - bz) ** 2 * (1 + bz) / (2 * DT), (1 - bz) ** 3 / DT ** 2]
     return [Field("z", (n, 3), "LESO estimate per joint, predicted for the next sample: "
                   "z1 [rad], z2 [rad/s], z3 total disturbance [rad/s^2]", reset=tuple(reset)),
             Field("f_hat", (n,), "diagnostic: corrected total-disturbance estimate z3 of "
-                  "this sample [rad/s^2]", reset=(0,) * n)]
+                  "this sample [rad/s^2]", reset=(0,) * n),
+            held("eso_gains", (n, 3), "LESO correction gains per joint, the triple pole at "
+                 "exp(-wo dt): l1 [-], l2 [1/s], l3 [1/s^2]", gains)]
 
 
 def eso_correct(law: ControlLaw, sym: ControlSymbols, g):
-    """The ESO estimates of this sample: the stored prediction corrected with y = q,
-    gains of the current form with the triple observer pole at exp(-wo dt)."""
-    z, wo = law.state_of("z"), law.param("wo")
+    """The ESO estimates of this sample: the stored prediction corrected with y = q by the
+    held gains of the current form (triple observer pole at exp(-wo dt))."""
+    z, gains = law.state_of("z"), law.state_of("eso_gains")
     corrected = []
     for i in range(sym.n):
-        zp = z[3 * i:3 * i + 3]
-        bz = g.let(sp.exp(-wo[i] * DT))
-        gains = (1 - bz ** 3, 3 * (1 - bz) ** 2 * (1 + bz) / (2 * DT), (1 - bz) ** 3 / DT ** 2)
+        zp, li = z[3 * i:3 * i + 3], gains[3 * i:3 * i + 3]
         innovation = g.let(sym.q[i] - zp[0])
-        corrected.append([g.let(zp[k] + gains[k] * innovation) for k in range(3)])
+        corrected.append([g.let(zp[k] + li[k] * innovation) for k in range(3)])
     return corrected
 
 
@@ -87,3 +101,9 @@ def eso_predict(law: ControlLaw, sym: ControlSymbols, corrected) -> list:
                 z2 + DT * z3 + b0[i] * DT * u,
                 z3]
     return out
+
+
+def eso_next_state(law: ControlLaw, sym: ControlSymbols, corrected) -> dict:
+    """The LESO fields' next values: the prediction, this sample's z3, the gains held."""
+    return {"z": eso_predict(law, sym, corrected), "f_hat": [zi[2] for zi in corrected],
+            "eso_gains": law.state_of("eso_gains")}

@@ -88,6 +88,7 @@ typedef struct {
 typedef struct {
     paper_arm_real z[2][3];  /* LESO estimate per joint, predicted for the next sample: z1 [rad], z2 [rad/s], z3 total disturbance [rad/s^2] */
     paper_arm_real f_hat[2];  /* diagnostic: corrected total-disturbance estimate z3 of this sample [rad/s^2] */
+    paper_arm_real eso_gains[2][3];  /* LESO correction gains per joint, the triple pole at exp(-wo dt): l1 [-], l2 [1/s], l3 [1/s^2]; from the parameters at reset, then held */
     paper_arm_real s[2];  /* diagnostic: sliding variable of this sample [rad] */
     paper_arm_real tau_prev[2];  /* torque applied at the previous step [N m] */
     int32_t faults;  /* steps with a non-finite input (held the previous torque), stops at 2147483647 [-] */
@@ -108,6 +109,8 @@ typedef struct {
 typedef struct {
     paper_arm_real z[2][3];  /* LESO estimate per joint, predicted for the next sample: z1 [rad], z2 [rad/s], z3 total disturbance [rad/s^2] */
     paper_arm_real f_hat[2];  /* diagnostic: corrected total-disturbance estimate z3 of this sample [rad/s^2] */
+    paper_arm_real eso_gains[2][3];  /* LESO correction gains per joint, the triple pole at exp(-wo dt): l1 [-], l2 [1/s], l3 [1/s^2]; from the parameters at reset, then held */
+    paper_arm_real pd_gains[2][2];  /* PD gains on the estimates per joint: kp [1/s^2], kd [1/s]; from the parameters at reset, then held */
     paper_arm_real tau_prev[2];  /* torque applied at the previous step [N m] */
     int32_t faults;  /* steps with a non-finite input (held the previous torque), stops at 2147483647 [-] */
 } paper_arm_ladrc_state;

@@ -631,7 +631,14 @@ def fntsmc_leso_reset_flat(
     """fntsmc_leso_reset on plain Python numbers, without checks or arrays (for loops
     that call it every step): a record is a flat tuple of its fields' elements in struct
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
-    return (q0, dq0, 0.0, q1, dq1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0)
+    _, _, _, _, _, _, _, _, _, _, _, _, p_wo_0, p_wo_1, _, p_dt_0, _, _ = params
+    t0 = exp(-p_dt_0*p_wo_0)
+    t1 = (1.5)/p_dt_0
+    t2 = 1.0 - t0
+    t3 = (1.0/(p_dt_0*p_dt_0))
+    t4 = exp(-p_dt_0*p_wo_1)
+    t5 = 1.0 - t4
+    return (q0, dq0, 0.0, q1, dq1, 0.0, 0.0, 0.0, 1.0 - (t0*t0*t0), t1*(t2*t2)*(t0 + 1.0), (t2*t2*t2)*t3, 1.0 - (t4*t4*t4), t1*(t5*t5)*(t4 + 1.0), t3*(t5*t5*t5), 0.0, 0.0, 0.0, 0.0, 0)
 
 
 def fntsmc_leso_reset(
@@ -646,8 +653,8 @@ def fntsmc_leso_reset(
     dq (array (2,)): measured joint velocities [rad/s]
     returns state (dict): FNTSMC-LESO (Ding et al. 2023, ref. [41]): controller state
     """
-    _r0 = fntsmc_leso_reset_flat((0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), *_floats('q', q, 2), *_floats('dq', dq, 2))
-    return {"z": np.array([[_r0[0], _r0[1], _r0[2]], [_r0[3], _r0[4], _r0[5]]]), "f_hat": np.array([_r0[6], _r0[7]]), "s": np.array([_r0[8], _r0[9]]), "tau_prev": np.array([_r0[10], _r0[11]]), "faults": _r0[12]}
+    _r0 = fntsmc_leso_reset_flat((0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, *_floats('params.wo', params["wo"], 2), 0.0, float(params["dt"]), 0.0, 0.0), *_floats('q', q, 2), *_floats('dq', dq, 2))
+    return {"z": np.array([[_r0[0], _r0[1], _r0[2]], [_r0[3], _r0[4], _r0[5]]]), "f_hat": np.array([_r0[6], _r0[7]]), "eso_gains": np.array([[_r0[8], _r0[9], _r0[10]], [_r0[11], _r0[12], _r0[13]]]), "s": np.array([_r0[14], _r0[15]]), "tau_prev": np.array([_r0[16], _r0[17]]), "faults": _r0[18]}
 
 
 def fntsmc_leso_step_flat(
@@ -668,43 +675,36 @@ def fntsmc_leso_step_flat(
     """fntsmc_leso_step on plain Python numbers, without checks or arrays (for loops
     that call it every step): a record is a flat tuple of its fields' elements in struct
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
-    p_beta1_0, p_beta1_1, p_gamma1_0, p_gamma1_1, p_k1_0, p_k1_1, p_k2_0, p_k2_1, p_rho_0, p_rho_1, p_b0_0, p_b0_1, p_wo_0, p_wo_1, p_eso_velocity_0, p_dt_0, p_tau_max_0, p_tau_max_1 = params
-    s_z_0, s_z_1, s_z_2, s_z_3, s_z_4, s_z_5, s_f_hat_0, s_f_hat_1, s_s_0, s_s_1, s_tau_prev_0, s_tau_prev_1, s_faults_0 = state
+    p_beta1_0, p_beta1_1, p_gamma1_0, p_gamma1_1, p_k1_0, p_k1_1, p_k2_0, p_k2_1, p_rho_0, p_rho_1, p_b0_0, p_b0_1, _, _, p_eso_velocity_0, p_dt_0, p_tau_max_0, p_tau_max_1 = params
+    s_z_0, s_z_1, s_z_2, s_z_3, s_z_4, s_z_5, s_f_hat_0, s_f_hat_1, s_eso_gains_0, s_eso_gains_1, s_eso_gains_2, s_eso_gains_3, s_eso_gains_4, s_eso_gains_5, s_s_0, s_s_1, s_tau_prev_0, s_tau_prev_1, s_faults_0 = state
     t0 = (-_INF < ddqr0 < _INF) and (-_INF < ddqr1 < _INF) and (-_INF < dq0 < _INF) and (-_INF < dq1 < _INF) and (-_INF < dqr0 < _INF) and (-_INF < dqr1 < _INF) and (-_INF < q0 < _INF) and (-_INF < q1 < _INF) and (-_INF < qr0 < _INF) and (-_INF < qr1 < _INF) and (-_INF < t < _INF)
     t1 = q0 - s_z_0
-    t2 = exp(-p_dt_0*p_wo_0)
-    t3 = s_z_0 + t1*(1.0 - (t2*t2*t2))
-    t4 = (p_dt_0*p_dt_0)
-    t5 = (0.5)*t4
-    t6 = (1.0/t4)
-    t7 = 1.0 - t2
-    t8 = s_z_2 + t1*t6*(t7*t7*t7)
-    t9 = (p_eso_velocity_0 > 0.5)
-    t10 = (1.5)/p_dt_0
-    t11 = s_z_1 + t1*t10*(t7*t7)*(t2 + 1.0)
-    t12 = (-dqr0 + t11 if t9 else dq0 - dqr0)
-    t13 = (1.0 if t12 > 0.0 else (-1.0 if t12 < 0.0 else 0.0))
-    t14 = abs(t12)
-    t15 = p_beta1_0*t13*t14**p_gamma1_0 + q0 - qr0
-    t16 = (ddqr0 - p_k1_0*t15 - p_k2_0*(abs(t15))**p_rho_0*(1.0 if t15 > 0.0 else (-1.0 if t15 < 0.0 else 0.0)) - t8 - t13*t14**(2.0 - p_gamma1_0)/(p_beta1_0*p_gamma1_0))/p_b0_0
-    t17 = (p_tau_max_0 if (p_tau_max_0 <= t16) else (t16 if (p_tau_max_0 > -t16) else -p_tau_max_0))
-    t18 = p_b0_0*t17
-    t19 = q1 - s_z_3
-    t20 = exp(-p_dt_0*p_wo_1)
-    t21 = s_z_3 + t19*(1.0 - (t20*t20*t20))
-    t22 = 1.0 - t20
-    t23 = s_z_5 + t19*(t22*t22*t22)*t6
-    t24 = s_z_4 + t10*t19*(t22*t22)*(t20 + 1.0)
-    t25 = (-dqr1 + t24 if t9 else dq1 - dqr1)
-    t26 = (1.0 if t25 > 0.0 else (-1.0 if t25 < 0.0 else 0.0))
-    t27 = abs(t25)
-    t28 = p_beta1_1*t26*t27**p_gamma1_1 + q1 - qr1
-    t29 = (ddqr1 - p_k1_1*t28 - p_k2_1*(abs(t28))**p_rho_1*(1.0 if t28 > 0.0 else (-1.0 if t28 < 0.0 else 0.0)) - t23 - t26*t27**(2.0 - p_gamma1_1)/(p_beta1_1*p_gamma1_1))/p_b0_1
-    t30 = (p_tau_max_1 if (p_tau_max_1 <= t29) else (t29 if (p_tau_max_1 > -t29) else -p_tau_max_1))
-    t31 = p_b0_1*t30
-    t32 = (t17 if t0 else s_tau_prev_0)
-    t33 = (t30 if t0 else s_tau_prev_1)
-    return ((p_dt_0*t11 + t18*t5 + t3 + t5*t8 if t0 else s_z_0), (p_dt_0*t18 + p_dt_0*t8 + t11 if t0 else s_z_1), (t8 if t0 else s_z_2), (p_dt_0*t24 + t21 + t23*t5 + t31*t5 if t0 else s_z_3), (p_dt_0*t23 + p_dt_0*t31 + t24 if t0 else s_z_4), (t23 if t0 else s_z_5), (t8 if t0 else s_f_hat_0), (t23 if t0 else s_f_hat_1), (t15 if t0 else s_s_0), (t28 if t0 else s_s_1), t32, t33, (s_faults_0 + 1 if not t0 and (s_faults_0 < 2147483647) else s_faults_0)), (t32, t33)
+    t2 = s_eso_gains_0*t1 + s_z_0
+    t3 = (0.5)*(p_dt_0*p_dt_0)
+    t4 = s_eso_gains_2*t1 + s_z_2
+    t5 = (p_eso_velocity_0 > 0.5)
+    t6 = s_eso_gains_1*t1 + s_z_1
+    t7 = (-dqr0 + t6 if t5 else dq0 - dqr0)
+    t8 = (1.0 if t7 > 0.0 else (-1.0 if t7 < 0.0 else 0.0))
+    t9 = abs(t7)
+    t10 = p_beta1_0*t8*t9**p_gamma1_0 + q0 - qr0
+    t11 = (ddqr0 - p_k1_0*t10 - p_k2_0*(abs(t10))**p_rho_0*(1.0 if t10 > 0.0 else (-1.0 if t10 < 0.0 else 0.0)) - t4 - t8*t9**(2.0 - p_gamma1_0)/(p_beta1_0*p_gamma1_0))/p_b0_0
+    t12 = (p_tau_max_0 if (p_tau_max_0 <= t11) else (t11 if (p_tau_max_0 > -t11) else -p_tau_max_0))
+    t13 = p_b0_0*t12
+    t14 = q1 - s_z_3
+    t15 = s_eso_gains_3*t14 + s_z_3
+    t16 = s_eso_gains_5*t14 + s_z_5
+    t17 = s_eso_gains_4*t14 + s_z_4
+    t18 = (-dqr1 + t17 if t5 else dq1 - dqr1)
+    t19 = (1.0 if t18 > 0.0 else (-1.0 if t18 < 0.0 else 0.0))
+    t20 = abs(t18)
+    t21 = p_beta1_1*t19*t20**p_gamma1_1 + q1 - qr1
+    t22 = (ddqr1 - p_k1_1*t21 - p_k2_1*(abs(t21))**p_rho_1*(1.0 if t21 > 0.0 else (-1.0 if t21 < 0.0 else 0.0)) - t16 - t19*t20**(2.0 - p_gamma1_1)/(p_beta1_1*p_gamma1_1))/p_b0_1
+    t23 = (p_tau_max_1 if (p_tau_max_1 <= t22) else (t22 if (p_tau_max_1 > -t22) else -p_tau_max_1))
+    t24 = p_b0_1*t23
+    t25 = (t12 if t0 else s_tau_prev_0)
+    t26 = (t23 if t0 else s_tau_prev_1)
+    return ((p_dt_0*t6 + t13*t3 + t2 + t3*t4 if t0 else s_z_0), (p_dt_0*t13 + p_dt_0*t4 + t6 if t0 else s_z_1), (t4 if t0 else s_z_2), (p_dt_0*t17 + t15 + t16*t3 + t24*t3 if t0 else s_z_3), (p_dt_0*t16 + p_dt_0*t24 + t17 if t0 else s_z_4), (t16 if t0 else s_z_5), (t4 if t0 else s_f_hat_0), (t16 if t0 else s_f_hat_1), s_eso_gains_0, s_eso_gains_1, s_eso_gains_2, s_eso_gains_3, s_eso_gains_4, s_eso_gains_5, (t10 if t0 else s_s_0), (t21 if t0 else s_s_1), t25, t26, (s_faults_0 + 1 if not t0 and (s_faults_0 < 2147483647) else s_faults_0)), (t25, t26)
 
 
 def fntsmc_leso_step(
@@ -733,8 +733,8 @@ def fntsmc_leso_step(
     returns state (dict): FNTSMC-LESO (Ding et al. 2023, ref. [41]): controller state
     returns tau (array (2,)): torque to apply, saturated to +-tau_max [N m]
     """
-    _r0, _r1 = fntsmc_leso_step_flat((*_floats('params.beta1', params["beta1"], 2), *_floats('params.gamma1', params["gamma1"], 2), *_floats('params.k1', params["k1"], 2), *_floats('params.k2', params["k2"], 2), *_floats('params.rho', params["rho"], 2), *_floats('params.b0', params["b0"], 2), *_floats('params.wo', params["wo"], 2), float(params["eso_velocity"]), float(params["dt"]), *_floats('params.tau_max', params["tau_max"], 2)), (*_floats('state.z', state["z"], 6), *_floats('state.f_hat', state["f_hat"], 2), *_floats('state.s', state["s"], 2), *_floats('state.tau_prev', state["tau_prev"], 2), int(state["faults"])), float(t), *_floats('q', q, 2), *_floats('dq', dq, 2), *_floats('qr', qr, 2), *_floats('dqr', dqr, 2), *_floats('ddqr', ddqr, 2))
-    return {"z": np.array([[_r0[0], _r0[1], _r0[2]], [_r0[3], _r0[4], _r0[5]]]), "f_hat": np.array([_r0[6], _r0[7]]), "s": np.array([_r0[8], _r0[9]]), "tau_prev": np.array([_r0[10], _r0[11]]), "faults": _r0[12]}, np.array(_r1)
+    _r0, _r1 = fntsmc_leso_step_flat((*_floats('params.beta1', params["beta1"], 2), *_floats('params.gamma1', params["gamma1"], 2), *_floats('params.k1', params["k1"], 2), *_floats('params.k2', params["k2"], 2), *_floats('params.rho', params["rho"], 2), *_floats('params.b0', params["b0"], 2), 0.0, 0.0, float(params["eso_velocity"]), float(params["dt"]), *_floats('params.tau_max', params["tau_max"], 2)), (*_floats('state.z', state["z"], 6), *_floats('state.f_hat', state["f_hat"], 2), *_floats('state.eso_gains', state["eso_gains"], 6), *_floats('state.s', state["s"], 2), *_floats('state.tau_prev', state["tau_prev"], 2), int(state["faults"])), float(t), *_floats('q', q, 2), *_floats('dq', dq, 2), *_floats('qr', qr, 2), *_floats('dqr', dqr, 2), *_floats('ddqr', ddqr, 2))
+    return {"z": np.array([[_r0[0], _r0[1], _r0[2]], [_r0[3], _r0[4], _r0[5]]]), "f_hat": np.array([_r0[6], _r0[7]]), "eso_gains": np.array([[_r0[8], _r0[9], _r0[10]], [_r0[11], _r0[12], _r0[13]]]), "s": np.array([_r0[14], _r0[15]]), "tau_prev": np.array([_r0[16], _r0[17]]), "faults": _r0[18]}, np.array(_r1)
 
 
 def ladrc_init_flat() -> tuple[float, ...]:
@@ -765,7 +765,21 @@ def ladrc_reset_flat(
     """ladrc_reset on plain Python numbers, without checks or arrays (for loops
     that call it every step): a record is a flat tuple of its fields' elements in struct
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
-    return (q0, dq0, 0.0, q1, dq1, 0.0, 0.0, 0.0, 0.0, 0.0, 0)
+    p_wo_0, p_wo_1, p_wc_0, p_wc_1, _, _, _, p_discrete_gains_0, p_dt_0, _, _ = params
+    t0 = exp(-p_dt_0*p_wo_0)
+    t1 = (1.0/p_dt_0)
+    t2 = (1.5)*t1
+    t3 = 1.0 - t0
+    t4 = (1.0/(p_dt_0*p_dt_0))
+    t5 = exp(-p_dt_0*p_wo_1)
+    t6 = 1.0 - t5
+    t7 = (p_discrete_gains_0 > 0.5)
+    t8 = exp(-p_dt_0*p_wc_0)
+    t9 = 1.0 - t8
+    t10 = (0.5)*t1
+    t11 = exp(-p_dt_0*p_wc_1)
+    t12 = 1.0 - t11
+    return (q0, dq0, 0.0, q1, dq1, 0.0, 0.0, 0.0, 1.0 - (t0*t0*t0), t2*(t3*t3)*(t0 + 1.0), (t3*t3*t3)*t4, 1.0 - (t5*t5*t5), t2*(t6*t6)*(t5 + 1.0), t4*(t6*t6*t6), (t4*(t9*t9) if t7 else (p_wc_0*p_wc_0)), (t10*t9*(t8 + 3.0) if t7 else 2.0*p_wc_0), ((t12*t12)*t4 if t7 else (p_wc_1*p_wc_1)), (t10*t12*(t11 + 3.0) if t7 else 2.0*p_wc_1), 0.0, 0.0, 0)
 
 
 def ladrc_reset(
@@ -780,8 +794,8 @@ def ladrc_reset(
     dq (array (2,)): measured joint velocities [rad/s]
     returns state (dict): LADRC (Ding & Wu 2019, ref. [42]): controller state
     """
-    _r0 = ladrc_reset_flat((0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), *_floats('q', q, 2), *_floats('dq', dq, 2))
-    return {"z": np.array([[_r0[0], _r0[1], _r0[2]], [_r0[3], _r0[4], _r0[5]]]), "f_hat": np.array([_r0[6], _r0[7]]), "tau_prev": np.array([_r0[8], _r0[9]]), "faults": _r0[10]}
+    _r0 = ladrc_reset_flat((*_floats('params.wo', params["wo"], 2), *_floats('params.wc', params["wc"], 2), 0.0, 0.0, 0.0, float(params["discrete_gains"]), float(params["dt"]), 0.0, 0.0), *_floats('q', q, 2), *_floats('dq', dq, 2))
+    return {"z": np.array([[_r0[0], _r0[1], _r0[2]], [_r0[3], _r0[4], _r0[5]]]), "f_hat": np.array([_r0[6], _r0[7]]), "eso_gains": np.array([[_r0[8], _r0[9], _r0[10]], [_r0[11], _r0[12], _r0[13]]]), "pd_gains": np.array([[_r0[14], _r0[15]], [_r0[16], _r0[17]]]), "tau_prev": np.array([_r0[18], _r0[19]]), "faults": _r0[20]}
 
 
 def ladrc_step_flat(
@@ -802,56 +816,28 @@ def ladrc_step_flat(
     """ladrc_step on plain Python numbers, without checks or arrays (for loops
     that call it every step): a record is a flat tuple of its fields' elements in struct
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
-    p_wo_0, p_wo_1, p_wc_0, p_wc_1, p_b0_0, p_b0_1, p_setpoint_form_0, p_discrete_gains_0, p_dt_0, p_tau_max_0, p_tau_max_1 = params
-    s_z_0, s_z_1, s_z_2, s_z_3, s_z_4, s_z_5, s_f_hat_0, s_f_hat_1, s_tau_prev_0, s_tau_prev_1, s_faults_0 = state
+    _, _, _, _, p_b0_0, p_b0_1, p_setpoint_form_0, _, p_dt_0, p_tau_max_0, p_tau_max_1 = params
+    s_z_0, s_z_1, s_z_2, s_z_3, s_z_4, s_z_5, s_f_hat_0, s_f_hat_1, s_eso_gains_0, s_eso_gains_1, s_eso_gains_2, s_eso_gains_3, s_eso_gains_4, s_eso_gains_5, s_pd_gains_0, s_pd_gains_1, s_pd_gains_2, s_pd_gains_3, s_tau_prev_0, s_tau_prev_1, s_faults_0 = state
     t0 = (-_INF < ddqr0 < _INF) and (-_INF < ddqr1 < _INF) and (-_INF < dq0 < _INF) and (-_INF < dq1 < _INF) and (-_INF < dqr0 < _INF) and (-_INF < dqr1 < _INF) and (-_INF < q0 < _INF) and (-_INF < q1 < _INF) and (-_INF < qr0 < _INF) and (-_INF < qr1 < _INF) and (-_INF < t < _INF)
     t1 = q0 - s_z_0
-    t2 = exp(-p_dt_0*p_wo_0)
-    t3 = s_z_0 + t1*(1.0 - (t2*t2*t2))
-    t4 = (p_dt_0*p_dt_0)
-    t5 = (0.5)*t4
+    t2 = s_eso_gains_0*t1 + s_z_0
+    t3 = (0.5)*(p_dt_0*p_dt_0)
+    t4 = s_eso_gains_2*t1 + s_z_2
+    t5 = s_eso_gains_1*t1 + s_z_1
     t6 = (p_setpoint_form_0 > 0.5)
-    t7 = (1.0/p_b0_0)
-    t8 = (1.0/t4)
-    t9 = 1.0 - t2
-    t10 = s_z_2 + t1*t8*(t9*t9*t9)
-    t11 = (p_discrete_gains_0 > 0.5)
-    t12 = exp(-p_dt_0*p_wc_0)
-    t13 = 1.0 - t12
-    t14 = ((t13*t13)*t8 if t11 else (p_wc_0*p_wc_0))
-    t15 = ddqr0 - t10 + t14*(qr0 - t3)
-    t16 = (1.0/p_dt_0)
-    t17 = (1.5)*t16
-    t18 = s_z_1 + t1*t17*(t9*t9)*(t2 + 1.0)
-    t19 = (0.5)*t16
-    t20 = (t13*t19*(t12 + 3.0) if t11 else 2.0*p_wc_0)
-    t21 = t7*(t15 - t18*t20)
-    t22 = -t18
-    t23 = dqr0 + t22
-    t24 = t7*(t15 + t20*t23)
-    t25 = (p_tau_max_0 if ((p_tau_max_0 <= t21) if t6 else (p_tau_max_0 <= t24)) else (t7*(t15 + t20*(t22 if t6 else t23)) if ((p_tau_max_0 > -t21) if t6 else (p_tau_max_0 > -t24)) else -p_tau_max_0))
-    t26 = p_b0_0*t25
-    t27 = q1 - s_z_3
-    t28 = exp(-p_dt_0*p_wo_1)
-    t29 = s_z_3 + t27*(1.0 - (t28*t28*t28))
-    t30 = (1.0/p_b0_1)
-    t31 = 1.0 - t28
-    t32 = s_z_5 + t27*(t31*t31*t31)*t8
-    t33 = exp(-p_dt_0*p_wc_1)
-    t34 = 1.0 - t33
-    t35 = ((t34*t34)*t8 if t11 else (p_wc_1*p_wc_1))
-    t36 = ddqr1 - t32 + t35*(qr1 - t29)
-    t37 = s_z_4 + t17*t27*(t31*t31)*(t28 + 1.0)
-    t38 = (t19*t34*(t33 + 3.0) if t11 else 2.0*p_wc_1)
-    t39 = t30*(t36 - t37*t38)
-    t40 = -t37
-    t41 = dqr1 + t40
-    t42 = t30*(t36 + t38*t41)
-    t43 = (p_tau_max_1 if ((p_tau_max_1 <= t39) if t6 else (p_tau_max_1 <= t42)) else (t30*(t36 + t38*(t40 if t6 else t41)) if ((p_tau_max_1 > -t39) if t6 else (p_tau_max_1 > -t42)) else -p_tau_max_1))
-    t44 = p_b0_1*t43
-    t45 = (t25 if t0 else s_tau_prev_0)
-    t46 = (t43 if t0 else s_tau_prev_1)
-    return ((p_dt_0*t18 + t10*t5 + t26*t5 + t3 if t0 else s_z_0), (p_dt_0*t10 + p_dt_0*t26 + t18 if t0 else s_z_1), (t10 if t0 else s_z_2), (p_dt_0*t37 + t29 + t32*t5 + t44*t5 if t0 else s_z_3), (p_dt_0*t32 + p_dt_0*t44 + t37 if t0 else s_z_4), (t32 if t0 else s_z_5), (t10 if t0 else s_f_hat_0), (t32 if t0 else s_f_hat_1), t45, t46, (s_faults_0 + 1 if not t0 and (s_faults_0 < 2147483647) else s_faults_0)), (t45, t46)
+    t7 = (ddqr0 + s_pd_gains_0*(qr0 - t2) + s_pd_gains_1*(-t5 + (0.0 if t6 else dqr0)) - t4)/p_b0_0
+    t8 = (p_tau_max_0 if (p_tau_max_0 <= t7) else (t7 if (p_tau_max_0 > -t7) else -p_tau_max_0))
+    t9 = p_b0_0*t8
+    t10 = q1 - s_z_3
+    t11 = s_eso_gains_3*t10 + s_z_3
+    t12 = s_eso_gains_5*t10 + s_z_5
+    t13 = s_eso_gains_4*t10 + s_z_4
+    t14 = (ddqr1 + s_pd_gains_2*(qr1 - t11) + s_pd_gains_3*(-t13 + (0.0 if t6 else dqr1)) - t12)/p_b0_1
+    t15 = (p_tau_max_1 if (p_tau_max_1 <= t14) else (t14 if (p_tau_max_1 > -t14) else -p_tau_max_1))
+    t16 = p_b0_1*t15
+    t17 = (t8 if t0 else s_tau_prev_0)
+    t18 = (t15 if t0 else s_tau_prev_1)
+    return ((p_dt_0*t5 + t2 + t3*t4 + t3*t9 if t0 else s_z_0), (p_dt_0*t4 + p_dt_0*t9 + t5 if t0 else s_z_1), (t4 if t0 else s_z_2), (p_dt_0*t13 + t11 + t12*t3 + t16*t3 if t0 else s_z_3), (p_dt_0*t12 + p_dt_0*t16 + t13 if t0 else s_z_4), (t12 if t0 else s_z_5), (t4 if t0 else s_f_hat_0), (t12 if t0 else s_f_hat_1), s_eso_gains_0, s_eso_gains_1, s_eso_gains_2, s_eso_gains_3, s_eso_gains_4, s_eso_gains_5, s_pd_gains_0, s_pd_gains_1, s_pd_gains_2, s_pd_gains_3, t17, t18, (s_faults_0 + 1 if not t0 and (s_faults_0 < 2147483647) else s_faults_0)), (t17, t18)
 
 
 def ladrc_step(
@@ -879,8 +865,8 @@ def ladrc_step(
     returns state (dict): LADRC (Ding & Wu 2019, ref. [42]): controller state
     returns tau (array (2,)): torque to apply, saturated to +-tau_max [N m]
     """
-    _r0, _r1 = ladrc_step_flat((*_floats('params.wo', params["wo"], 2), *_floats('params.wc', params["wc"], 2), *_floats('params.b0', params["b0"], 2), float(params["setpoint_form"]), float(params["discrete_gains"]), float(params["dt"]), *_floats('params.tau_max', params["tau_max"], 2)), (*_floats('state.z', state["z"], 6), *_floats('state.f_hat', state["f_hat"], 2), *_floats('state.tau_prev', state["tau_prev"], 2), int(state["faults"])), float(t), *_floats('q', q, 2), *_floats('dq', dq, 2), *_floats('qr', qr, 2), *_floats('dqr', dqr, 2), *_floats('ddqr', ddqr, 2))
-    return {"z": np.array([[_r0[0], _r0[1], _r0[2]], [_r0[3], _r0[4], _r0[5]]]), "f_hat": np.array([_r0[6], _r0[7]]), "tau_prev": np.array([_r0[8], _r0[9]]), "faults": _r0[10]}, np.array(_r1)
+    _r0, _r1 = ladrc_step_flat((0.0, 0.0, 0.0, 0.0, *_floats('params.b0', params["b0"], 2), float(params["setpoint_form"]), 0.0, float(params["dt"]), *_floats('params.tau_max', params["tau_max"], 2)), (*_floats('state.z', state["z"], 6), *_floats('state.f_hat', state["f_hat"], 2), *_floats('state.eso_gains', state["eso_gains"], 6), *_floats('state.pd_gains', state["pd_gains"], 4), *_floats('state.tau_prev', state["tau_prev"], 2), int(state["faults"])), float(t), *_floats('q', q, 2), *_floats('dq', dq, 2), *_floats('qr', qr, 2), *_floats('dqr', dqr, 2), *_floats('ddqr', ddqr, 2))
+    return {"z": np.array([[_r0[0], _r0[1], _r0[2]], [_r0[3], _r0[4], _r0[5]]]), "f_hat": np.array([_r0[6], _r0[7]]), "eso_gains": np.array([[_r0[8], _r0[9], _r0[10]], [_r0[11], _r0[12], _r0[13]]]), "pd_gains": np.array([[_r0[14], _r0[15]], [_r0[16], _r0[17]]]), "tau_prev": np.array([_r0[18], _r0[19]]), "faults": _r0[20]}, np.array(_r1)
 
 
 def computed_torque_init_flat() -> tuple[float, ...]:
