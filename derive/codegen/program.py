@@ -164,7 +164,7 @@ def _check_inputs_cover(spec: FunctionSpec, temporaries, outputs) -> None:
     known = {s for a in spec.inputs for s in a.symbols} | {t for t, _ in temporaries}
 
     def unknown(expr):   # the first in a deterministic order, for the message
-        return next((s for s in _symbols_in(expr) if s not in known), None) if expr.free_symbols - known else None
+        return next((s for s in symbols_in(expr) if s not in known), None) if expr.free_symbols - known else None
     start = 0
     for arg in spec.outputs:
         for expr in outputs[start:start + arg.size]:
@@ -191,21 +191,21 @@ def _needed_definitions(graph: Graph, roots) -> dict:
 
 
 @lru_cache(maxsize=1 << 17)
-def _symbols_in(expr) -> tuple:
+def symbols_in(expr) -> tuple:
     """Symbols of an expression in a deterministic order (free_symbols is a set, whose order
     changes with the hash seed: generated files must not): those of
     ``preorder_traversal(expr, keys=True)``, with repeats.  Memoised per node: the graph's
     definitions are walked once for every function that needs them."""
     if expr.is_Symbol:
         return (expr,)
-    return tuple(s for arg in sp.ordered(expr.args) for s in _symbols_in(arg))
+    return tuple(s for arg in sp.ordered(expr.args) for s in symbols_in(arg))
 
 
 def _topological(assignments: dict, roots) -> list:
     """Assignments needed by the roots, each after its dependencies, in first-use order."""
     done, order = set(), []
     for root in roots:
-        stack = [(sym, False) for sym in reversed(_symbols_in(sp.sympify(root)))]
+        stack = [(sym, False) for sym in reversed(symbols_in(sp.sympify(root)))]
         while stack:
             sym, expanded = stack.pop()
             if sym in done or sym not in assignments:
@@ -215,7 +215,7 @@ def _topological(assignments: dict, roots) -> list:
                 order.append((sym, assignments[sym]))
                 continue
             stack.append((sym, True))
-            stack.extend((d, False) for d in reversed(_symbols_in(assignments[sym])) if d not in done)
+            stack.extend((d, False) for d in reversed(symbols_in(assignments[sym])) if d not in done)
     return order
 
 

@@ -7,7 +7,7 @@ from sympy.logic.boolalg import Boolean
 
 from ..module import Module, describe, free_names, uses, wrap
 from ..printing import integer_temporaries, is_integer_valued
-from ..program import Program
+from ..program import Program, symbols_in
 from .printer import CPrinter
 
 TEMPLATES = (("c/header.jinja", ".h", "C header"), ("c/source.jinja", ".c", "C source"))
@@ -61,7 +61,7 @@ def function_context(name: str, program: Program, c: CPrinter, prefix: str | Non
     c.int_symbols = integer_temporaries(spec.inputs, program.temporaries)
     output_names = {a.name for a in spec.outputs}
     input_names = {a.name for a in spec.inputs}
-    unpack = [{"symbol": s.name, "access": c_access(arg, f, k),
+    unpack = [{"symbol": s.name, "access": c_access(arg, f, k), "in_struct": f is not None,
                "c_type": INT_TYPE if f is not None and f.kind == "int" else real}
               for arg in spec.inputs
               for (f, k), s in zip(arg.elements(), arg.symbols)
@@ -70,7 +70,11 @@ def function_context(name: str, program: Program, c: CPrinter, prefix: str | Non
     assignments = []
     for arg, exprs in zip(spec.outputs, program.outputs):
         for (f, k), e in zip(arg.elements(), exprs):
-            assignments.append({"access": c_access(arg, f, k), "c": _assignment(c, f, e)})
+            assignments.append({"access": c_access(arg, f, k), "c": _assignment(c, f, e), "expr": e,
+                                "in_place": arg.name in input_names and f is not None})
+    temporaries = [{"symbol": s.name, "c_type": _temporary_type(s, e, c.int_symbols, real),
+                    "c": c.doprint_integer(e) if s in c.int_symbols else c.doprint_real(e)}
+                   for s, e in program.temporaries]
     params = [c_declaration(real, a, a.name in output_names, True) for a in spec.inputs]
     params += [c_declaration(real, a, False, False) for a in spec.outputs if a.name not in input_names]
     return {
@@ -82,11 +86,53 @@ def function_context(name: str, program: Program, c: CPrinter, prefix: str | Non
         "unused_inputs": [a.name for a in spec.inputs if a.name not in used_inputs
                           and a.name not in output_names],
         "unpack": unpack,
-        "temporaries": [{"symbol": s.name, "c_type": _temporary_type(s, e, c.int_symbols, real),
-                         "c": c.doprint_integer(e) if s in c.int_symbols else c.doprint_real(e)}
-                        for s, e in program.temporaries],
+        "temporaries": temporaries,
         "assignments": assignments,
+        "body": _body(unpack, temporaries, program, assignments),
     }
+
+
+def _body(unpack, temporaries, program: Program, assignments) -> list[str]:
+    """The function's statements in an order that keeps few values live (a Cortex-M4 has 32
+    float registers, and whatever lives across a libm call is spilled): each input element
+    is read right before its first use, and each element of an in-place struct (a
+    controller's state) is written as soon as its value is known, so that the old and new
+    weights of an adaptive law are not all live at once.  What the order must keep: a
+    state element is read before it is written, and the plain array inputs (which may
+    point anywhere) are read before the first write; other outputs are written last, as
+    the temporaries never read memory."""
+    loads = {u["symbol"]: f"const {u['c_type']} {u['symbol']} = {u['access']};" for u in unpack}
+    arrays = [u["symbol"] for u in unpack if not u["in_struct"]]
+    element_load = {u["access"]: u["symbol"] for u in unpack}
+    position = {t["symbol"]: k for k, t in enumerate(temporaries)}
+    body = []
+
+    def load(names):
+        for name in names:
+            if name in loads:
+                body.append(loads.pop(name))
+
+    def write(a):
+        load(arrays)
+        load([element_load.get(a["access"])])
+        load(n.name for n in symbols_in(sp.sympify(a["expr"])))
+        body.append(f"{a['access']} = {a['c']};")
+    ready = [[] for _ in range(len(temporaries) + 1)]     # in-place writes after temporary k - 1
+    for a in assignments:
+        if a["in_place"]:
+            deps = [position[n.name] for n in symbols_in(sp.sympify(a["expr"])) if n.name in position]
+            ready[max(deps, default=-1) + 1].append(a)
+    for a in ready[0]:
+        write(a)
+    for k, (t, (_, expr)) in enumerate(zip(temporaries, program.temporaries)):
+        load(n.name for n in symbols_in(expr))
+        body.append(f"const {t['c_type']} {t['symbol']} = {t['c']};")
+        for a in ready[k + 1]:
+            write(a)
+    for a in assignments:
+        if not a["in_place"]:
+            write(a)
+    return body
 
 
 def struct_definitions(name: str, programs) -> list[dict]:
