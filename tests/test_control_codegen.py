@@ -64,18 +64,25 @@ def test_control_c_compiles_warning_free(paper, tmp_path):
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
 @pytest.mark.parametrize("law", LAWS)
 def test_non_finite_measurement_holds_the_previous_torque(paper, law, bad):
-    """Generated Python and C alike: a NaN or infinite input returns the previous torque,
-    leaves the state as it was and counts one fault."""
+    """Generated Python and C alike: a NaN or infinite input, in any of the 11 (t and each
+    element of q, dq, qr, dqr, ddqr: the C tests them all in one sum of x - x), returns the
+    previous torque, leaves the state as it was and counts one fault."""
     _, _, control, c = paper
     params = getattr(control, f"{law}_init")()
     q, dq, ref = np.array([0.1, 0.2]), np.zeros(2), np.array([0.3, -0.1])
+    good = np.concatenate([[1e-4], q, dq, ref, ref, ref])
     for step in (lambda *a: getattr(control, f"{law}_step")(*a), lambda *a: c.call(f"{law}_step", *a)):
         state = getattr(control, f"{law}_reset")(params, q, dq)
         state, tau = step(params, state, 0.0, q, dq, ref, ref, ref)
         assert np.all(np.isfinite(tau))
-        held, held_tau = step(params, state, 1e-4, np.array([bad, 0.2]), dq, ref, ref, ref)
-        np.testing.assert_array_equal(held_tau, tau)
-        assert held["faults"] == state["faults"] + 1
-        for key in state:
-            if key != "faults":
-                np.testing.assert_array_equal(np.asarray(held[key]), np.asarray(state[key]), err_msg=key)
+        for where in range(good.size):
+            bad_inputs = good.copy()
+            bad_inputs[where] = bad
+            t, arrays = bad_inputs[0], bad_inputs[1:].reshape(5, 2)
+            with np.errstate(all="ignore"):
+                held, held_tau = step(params, state, t, *arrays)
+            np.testing.assert_array_equal(held_tau, tau, err_msg=f"input {where}")
+            assert held["faults"] == state["faults"] + 1, where
+            for key in state:
+                if key != "faults":
+                    np.testing.assert_array_equal(np.asarray(held[key]), np.asarray(state[key]), err_msg=key)

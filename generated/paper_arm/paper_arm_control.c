@@ -154,7 +154,7 @@ void paper_arm_bfasmc_nn_step(const paper_arm_bfasmc_nn_params *params, paper_ar
     const paper_arm_real q1 = q[1];
     const paper_arm_real qr0 = qr[0];
     const paper_arm_real qr1 = qr[1];
-    const int t0 = isfinite(ddqr0) && isfinite(ddqr1) && isfinite(dq0) && isfinite(dq1) && isfinite(dqr0) && isfinite(dqr1) && isfinite(q0) && isfinite(q1) && isfinite(qr0) && isfinite(qr1) && isfinite(t);
+    const int t0 = isfinite((ddqr0 - ddqr0) + (ddqr1 - ddqr1) + (dq0 - dq0) + (dq1 - dq1) + (dqr0 - dqr0) + (dqr1 - dqr1) + (q0 - q0) + (q1 - q1) + (qr0 - qr0) + (qr1 - qr1) + (t - t));
     const int32_t s_faults_0 = state->faults;
     state->faults = ((!t0 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);
     const paper_arm_real p_dt_0 = params->dt;
@@ -526,7 +526,7 @@ void paper_arm_fntsmc_leso_step(const paper_arm_fntsmc_leso_params *params, pape
     state->eso_gains[1][1] = s_eso_gains_4;
     const paper_arm_real s_eso_gains_5 = state->eso_gains[1][2];
     state->eso_gains[1][2] = s_eso_gains_5;
-    const int t0 = isfinite(ddqr0) && isfinite(ddqr1) && isfinite(dq0) && isfinite(dq1) && isfinite(dqr0) && isfinite(dqr1) && isfinite(q0) && isfinite(q1) && isfinite(qr0) && isfinite(qr1) && isfinite(t);
+    const int t0 = isfinite((ddqr0 - ddqr0) + (ddqr1 - ddqr1) + (dq0 - dq0) + (dq1 - dq1) + (dqr0 - dqr0) + (dqr1 - dqr1) + (q0 - q0) + (q1 - q1) + (qr0 - qr0) + (qr1 - qr1) + (t - t));
     const int32_t s_faults_0 = state->faults;
     state->faults = ((!t0 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);
     const paper_arm_real s_z_0 = state->z[0][0];
@@ -694,7 +694,7 @@ void paper_arm_ladrc_step(const paper_arm_ladrc_params *params, paper_arm_ladrc_
     state->pd_gains[1][0] = s_pd_gains_2;
     const paper_arm_real s_pd_gains_3 = state->pd_gains[1][1];
     state->pd_gains[1][1] = s_pd_gains_3;
-    const int t0 = isfinite(ddqr0) && isfinite(ddqr1) && isfinite(dq0) && isfinite(dq1) && isfinite(dqr0) && isfinite(dqr1) && isfinite(q0) && isfinite(q1) && isfinite(qr0) && isfinite(qr1) && isfinite(t);
+    const int t0 = isfinite((ddqr0 - ddqr0) + (ddqr1 - ddqr1) + (dq0 - dq0) + (dq1 - dq1) + (dqr0 - dqr0) + (dqr1 - dqr1) + (q0 - q0) + (q1 - q1) + (qr0 - qr0) + (qr1 - qr1) + (t - t));
     const int32_t s_faults_0 = state->faults;
     state->faults = ((!t0 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);
     const paper_arm_real s_z_0 = state->z[0][0];
@@ -778,7 +778,7 @@ void paper_arm_computed_torque_step(const paper_arm_computed_torque_params *para
     const paper_arm_real q1 = q[1];
     const paper_arm_real qr0 = qr[0];
     const paper_arm_real qr1 = qr[1];
-    const int t0 = isfinite(ddqr0) && isfinite(ddqr1) && isfinite(dq0) && isfinite(dq1) && isfinite(dqr0) && isfinite(dqr1) && isfinite(q0) && isfinite(q1) && isfinite(qr0) && isfinite(qr1) && isfinite(t);
+    const int t0 = isfinite((ddqr0 - ddqr0) + (ddqr1 - ddqr1) + (dq0 - dq0) + (dq1 - dq1) + (dqr0 - dqr0) + (dqr1 - dqr1) + (q0 - q0) + (q1 - q1) + (qr0 - qr0) + (qr1 - qr1) + (t - t));
     const int32_t s_faults_0 = state->faults;
     state->faults = ((!t0 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);
     const paper_arm_real p_wn_0 = params->wn[0];
@@ -855,7 +855,7 @@ void paper_arm_pd_gravity_step(const paper_arm_pd_gravity_params *params, paper_
     const paper_arm_real q1 = q[1];
     const paper_arm_real qr0 = qr[0];
     const paper_arm_real qr1 = qr[1];
-    const int t0 = isfinite(ddqr0) && isfinite(ddqr1) && isfinite(dq0) && isfinite(dq1) && isfinite(dqr0) && isfinite(dqr1) && isfinite(q0) && isfinite(q1) && isfinite(qr0) && isfinite(qr1) && isfinite(t);
+    const int t0 = isfinite((ddqr0 - ddqr0) + (ddqr1 - ddqr1) + (dq0 - dq0) + (dq1 - dq1) + (dqr0 - dqr0) + (dqr1 - dqr1) + (q0 - q0) + (q1 - q1) + (qr0 - qr0) + (qr1 - qr1) + (t - t));
     const int32_t s_faults_0 = state->faults;
     state->faults = ((!t0 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);
     const paper_arm_real t1 = PAPER_ARM_SIN(q1);

@@ -142,7 +142,7 @@ void paper_drone_arm_flight_step(const paper_drone_arm_flight_params *params, pa
     const paper_drone_arm_real vel_ref0 = v_ref[0];
     const paper_drone_arm_real vel_ref1 = v_ref[1];
     const paper_drone_arm_real vel_ref2 = v_ref[2];
-    const int t5 = t4 >= PAPER_DRONE_ARM_R(1e-06) && isfinite(acc_ref0) && isfinite(acc_ref1) && isfinite(acc_ref2) && isfinite(omega0) && isfinite(omega1) && isfinite(omega2) && isfinite(pos0) && isfinite(pos1) && isfinite(pos2) && isfinite(pos_ref0) && isfinite(pos_ref1) && isfinite(pos_ref2) && isfinite(quat0) && isfinite(quat1) && isfinite(quat2) && isfinite(quat3) && isfinite(vel0) && isfinite(vel1) && isfinite(vel2) && isfinite(vel_ref0) && isfinite(vel_ref1) && isfinite(vel_ref2) && isfinite(yaw_ref);
+    const int t5 = isfinite((acc_ref0 - acc_ref0) + (acc_ref1 - acc_ref1) + (acc_ref2 - acc_ref2) + (omega0 - omega0) + (omega1 - omega1) + (omega2 - omega2) + (pos0 - pos0) + (pos1 - pos1) + (pos2 - pos2) + (pos_ref0 - pos_ref0) + (pos_ref1 - pos_ref1) + (pos_ref2 - pos_ref2) + (quat0 - quat0) + (quat1 - quat1) + (quat2 - quat2) + (quat3 - quat3) + (vel0 - vel0) + (vel1 - vel1) + (vel2 - vel2) + (vel_ref0 - vel_ref0) + (vel_ref1 - vel_ref1) + (vel_ref2 - vel_ref2) + (yaw_ref - yaw_ref)) && t4 >= PAPER_DRONE_ARM_R(1e-06);
     const int32_t s_faults_0 = state->faults;
     state->faults = ((!t5 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);
     const paper_drone_arm_real p_max_thrust_2 = params->max_thrust[2];
