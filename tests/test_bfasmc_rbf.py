@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import sympy as sp
-from talon_robotics.derive.control.bfasmc_nn import declare, diagonal_gaussians
+from talon_robotics.derive.control.bfasmc_nn import declare, diagonal_gaussians, grid_ratios
 from talon_robotics.derive.mechanics.graph import Graph
 from test_codegen_agreement import SECOND_ORDER_MARGIN, U_FLOAT, RunningError
 from test_laws import DT, N, compiled, graph_definitions
@@ -59,7 +59,8 @@ def layer():
     """The layer's expressions over symbols for x and the law's parameters, and the graph."""
     graph, law = Graph(), declare(N, NODES)
     x = list(sp.symbols(f"input0:{INPUTS}", real=True))
-    basis = diagonal_gaussians(law, graph, x, NODES)
+    # the held ratios as the reset computes them, so that their rounding is in the float bound
+    basis = diagonal_gaussians(law, graph, x, NODES, grid_ratios(law, INPUTS, NODES))
     p = law.param
     params = [p("centre_min")[0], p("centre_max")[0], p("rbf_width")[0]]
     return graph, basis, x, params

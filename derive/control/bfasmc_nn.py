@@ -9,7 +9,7 @@ from typing import NamedTuple
 import sympy as sp
 
 from .law import ControlLaw, ControlSymbols, Field, clip, count
-from .parts import DT, capped, errors, largest, on, scalar, vector
+from .parts import DT, capped, errors, held, largest, on, scalar, vector
 
 #: Largest fraction of eps at which the barrier gain is evaluated (k <= L/BARRIER_MARGIN).
 BARRIER_MARGIN = 1e-3
@@ -72,21 +72,35 @@ def declare(n: int, nodes: int) -> ControlLaw:
         Field("gamma_hat", (n,), "diagnostic: NN estimate of the lumped disturbance [N m]",
               reset=(0,) * n),
     ]
+    law.state.append(held("rbf_ratios", (2,), "RBF layer: exp(-2 kappa h^2), the step of the chain's "
+                          "ratios, and its power nodes//2, from the first run's ratio to the second's [-]",
+                          grid_ratios(law, 2 * n, nodes)))
     return law
+
+
+def grid_ratios(law: ControlLaw, d: int, nodes: int) -> list:
+    """The parameter-only exponentials of the layer (``diagonal_gaussians``), held in the state
+    from the reset: q = exp(-2 kappa h^2), the ratio of successive ratios along a run, and
+    q^(nodes//2) = exp(-2 (nodes//2) kappa h^2), the ratio of the second run's first ratio to
+    the first run's (kappa = d/(2 b^2), h the spacing of the centres)."""
+    p = law.param
+    low, high, b = p("centre_min")[0], p("centre_max")[0], p("rbf_width")[0]
+    kappa_h2 = sp.Rational(d, 2) / b ** 2 * ((high - low) / (nodes - 1)) ** 2
+    return [sp.exp(-2 * kappa_h2), sp.exp(-2 * (nodes // 2) * kappa_h2)]
 
 
 def rbf_network(law: ControlLaw, g, e, de, n: int, nodes: int):
     """Gamma_hat = W^T Phi(x) with x = [e; e'] ./ x_scale: the basis and the estimate."""
     x = [g.let(v / scale) for v, scale in zip(e + de, law.param("x_scale"))]
-    basis = diagonal_gaussians(law, g, x, nodes)
+    basis = diagonal_gaussians(law, g, x, nodes, law.state_of("rbf_ratios"))
     W = law.state_of("W")
     gamma_hat = [g.let(sp.Add(*[W[j * n + i] * basis[j] for j in range(nodes)])) for i in range(n)]
     return basis, gamma_hat
 
 
-def diagonal_gaussians(law: ControlLaw, g, x, nodes: int) -> list:
+def diagonal_gaussians(law: ControlLaw, g, x, nodes: int, ratios) -> list:
     """phi_j = exp(-|x - c_j 1|^2 / (2 b^2)) for centres c_j 1 evenly spaced on the diagonal
-    (docs/controllers.md item 7), with five exponentials instead of one per centre.
+    (docs/controllers.md item 7), with three exponentials per step instead of one per centre.
 
     With m the mean of the d inputs, |x - c_j 1|^2 = |x - m 1|^2 + d (m - c_j)^2: a common
     factor, times a 1-D Gaussian of m over an even grid, whose successive ratios form a
@@ -98,8 +112,10 @@ def diagonal_gaussians(law: ControlLaw, g, x, nodes: int) -> list:
     a start underflows only when its whole run is below it (inside the grid each start is
     within exp(-kappa (half + spacing)^2) of the common factor).  Two runs halve the chain:
     node k of a run carries k ratio and k(k-1)/2 step roundings (tests/test_bfasmc_rbf.py
-    bounds them).  Node j is offset k = nodes-1-j when m is above the midpoint, and k = j
-    below it (docs/controllers.md, "BFASMC-NN's RBF layer")."""
+    bounds them).  ``ratios`` are ``grid_ratios``' two parameter-only exponentials (the law
+    holds them in its state): the step q of the ratios, and q^(nodes//2), which turns the
+    upper run's first ratio into the lower run's.  Node j is offset k = nodes-1-j when m is
+    above the midpoint, and k = j below it (docs/controllers.md, "BFASMC-NN's RBF layer")."""
     p = law.param
     low, high, b = p("centre_min")[0], p("centre_max")[0], p("rbf_width")[0]
     d = len(x)
@@ -109,21 +125,21 @@ def diagonal_gaussians(law: ControlLaw, g, x, nodes: int) -> list:
     half, spacing = g.let((high - low) / 2), g.let((high - low) / (nodes - 1))
     above = g.let(mean - (low + high) / 2)
     nu = g.let(sp.Abs(above))
-    step = g.let(sp.exp(-2 * kappa * spacing ** 2))
+    step, jump = ratios
+    split = nodes // 2
 
-    def run(first: int, count: int) -> list:
-        """chain[k] for k = first, ..., first + count - 1."""
+    def run(first: int, count: int, ratio) -> list:
+        """chain[k] for k = first, ..., first + count - 1, from the ratio chain[first + 1] / chain[first]."""
         distance = g.let(nu - (half - first * spacing))
         values = [g.let(sp.exp(-(common + kappa * distance ** 2)))]
-        ratio = g.let(sp.exp(-kappa * spacing * (2 * distance + spacing)))
         for k in range(1, count):
             values.append(g.let(values[-1] * ratio))
             if k < count - 1:
                 ratio = g.let(ratio * step)
         return values
 
-    split = nodes // 2
-    chain = run(0, split) + run(split, nodes - split)
+    top_ratio = g.let(sp.exp(-kappa * spacing * (2 * (nu - half) + spacing)))
+    chain = run(0, split, top_ratio) + run(split, nodes - split, g.let(top_ratio * jump))
     upper = above >= 0
     return [g.let(sp.Piecewise((chain[nodes - 1 - j], upper), (chain[j], True))) for j in range(nodes)]
 
@@ -205,5 +221,6 @@ def bfasmc_nn(chain, graph, dyn, sym: ControlSymbols, nodes: int = 20) -> Contro
     law.tau = [j["tau"] for j in joints]
     law.next_state = {name: [j[name] for j in joints] for name in ("k_hat", "phase", "t_bar", "violations")}
     law.next_state = {"W": weight_update(law, g, basis, gamma_hat, s, law.next_state["phase"], n),
-                      **law.next_state, "s": s, "k": [j["k"] for j in joints], "gamma_hat": gamma_hat}
+                      **law.next_state, "s": s, "k": [j["k"] for j in joints], "gamma_hat": gamma_hat,
+                      "rbf_ratios": law.state_of("rbf_ratios")}
     return law

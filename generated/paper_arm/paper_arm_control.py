@@ -395,7 +395,9 @@ def bfasmc_nn_reset_flat(
     """bfasmc_nn_reset on plain Python numbers, without checks or arrays (for loops
     that call it every step): a record is a flat tuple of its fields' elements in struct
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
-    return (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0, 0, -1.0, -1.0, 0, 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0)
+    _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, p_centre_min_0, p_centre_max_0, p_rbf_width_0, _, _, _, _, _, _, _, _, _, _, _ = params
+    t0 = (((0.05263157894736842)*p_centre_max_0 - 0.05263157894736842*p_centre_min_0)*((0.05263157894736842)*p_centre_max_0 - 0.05263157894736842*p_centre_min_0))/(p_rbf_width_0*p_rbf_width_0)
+    return (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0, 0, -1.0, -1.0, 0, 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, exp(-4.0*t0), exp(-40.0*t0), 0.0, 0.0, 0)
 
 
 def bfasmc_nn_reset(
@@ -410,8 +412,8 @@ def bfasmc_nn_reset(
     dq (array (2,)): measured joint velocities [rad/s]
     returns state (dict): BFASMC-NN (Chen et al. 2026): controller state
     """
-    _r0 = bfasmc_nn_reset_flat((0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), 0.0, 0.0, 0.0, 0.0)
-    return {"W": np.array([[_r0[0], _r0[1]], [_r0[2], _r0[3]], [_r0[4], _r0[5]], [_r0[6], _r0[7]], [_r0[8], _r0[9]], [_r0[10], _r0[11]], [_r0[12], _r0[13]], [_r0[14], _r0[15]], [_r0[16], _r0[17]], [_r0[18], _r0[19]], [_r0[20], _r0[21]], [_r0[22], _r0[23]], [_r0[24], _r0[25]], [_r0[26], _r0[27]], [_r0[28], _r0[29]], [_r0[30], _r0[31]], [_r0[32], _r0[33]], [_r0[34], _r0[35]], [_r0[36], _r0[37]], [_r0[38], _r0[39]]]), "k_hat": np.array([_r0[40], _r0[41]]), "phase": np.array([_r0[42], _r0[43]]), "t_bar": np.array([_r0[44], _r0[45]]), "violations": np.array([_r0[46], _r0[47]]), "s": np.array([_r0[48], _r0[49]]), "k": np.array([_r0[50], _r0[51]]), "gamma_hat": np.array([_r0[52], _r0[53]]), "tau_prev": np.array([_r0[54], _r0[55]]), "faults": _r0[56]}
+    _r0 = bfasmc_nn_reset_flat((0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, float(params["centre_min"]), float(params["centre_max"]), float(params["rbf_width"]), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), 0.0, 0.0, 0.0, 0.0)
+    return {"W": np.array([[_r0[0], _r0[1]], [_r0[2], _r0[3]], [_r0[4], _r0[5]], [_r0[6], _r0[7]], [_r0[8], _r0[9]], [_r0[10], _r0[11]], [_r0[12], _r0[13]], [_r0[14], _r0[15]], [_r0[16], _r0[17]], [_r0[18], _r0[19]], [_r0[20], _r0[21]], [_r0[22], _r0[23]], [_r0[24], _r0[25]], [_r0[26], _r0[27]], [_r0[28], _r0[29]], [_r0[30], _r0[31]], [_r0[32], _r0[33]], [_r0[34], _r0[35]], [_r0[36], _r0[37]], [_r0[38], _r0[39]]]), "k_hat": np.array([_r0[40], _r0[41]]), "phase": np.array([_r0[42], _r0[43]]), "t_bar": np.array([_r0[44], _r0[45]]), "violations": np.array([_r0[46], _r0[47]]), "s": np.array([_r0[48], _r0[49]]), "k": np.array([_r0[50], _r0[51]]), "gamma_hat": np.array([_r0[52], _r0[53]]), "rbf_ratios": np.array([_r0[54], _r0[55]]), "tau_prev": np.array([_r0[56], _r0[57]]), "faults": _r0[58]}
 
 
 def bfasmc_nn_step_flat(
@@ -433,7 +435,7 @@ def bfasmc_nn_step_flat(
     that call it every step): a record is a flat tuple of its fields' elements in struct
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
     p_lam_0, p_lam_1, p_gam_0, p_gam_1, p_delta_m_0, p_delta_m_1, p_psi_mode_0, p_rho_min_0, p_psi_max_0, p_k_s_0, p_k_s_1, p_delta_0, p_delta_1, p_alpha_0, p_alpha_1, p_L_0, p_L_1, p_eps_0, p_eps_1, p_phi_frac_0, p_phi_frac_1, p_centre_min_0, p_centre_max_0, p_rbf_width_0, p_x_scale_0, p_x_scale_1, p_x_scale_2, p_x_scale_3, p_eta_0, p_sigma_w_0, p_w_max_0, p_learn_after_switch_0, p_dt_0, p_tau_max_0, p_tau_max_1 = params
-    s_W_0, s_W_1, s_W_2, s_W_3, s_W_4, s_W_5, s_W_6, s_W_7, s_W_8, s_W_9, s_W_10, s_W_11, s_W_12, s_W_13, s_W_14, s_W_15, s_W_16, s_W_17, s_W_18, s_W_19, s_W_20, s_W_21, s_W_22, s_W_23, s_W_24, s_W_25, s_W_26, s_W_27, s_W_28, s_W_29, s_W_30, s_W_31, s_W_32, s_W_33, s_W_34, s_W_35, s_W_36, s_W_37, s_W_38, s_W_39, s_k_hat_0, s_k_hat_1, s_phase_0, s_phase_1, s_t_bar_0, s_t_bar_1, s_violations_0, s_violations_1, s_s_0, s_s_1, s_k_0, s_k_1, s_gamma_hat_0, s_gamma_hat_1, s_tau_prev_0, s_tau_prev_1, s_faults_0 = state
+    s_W_0, s_W_1, s_W_2, s_W_3, s_W_4, s_W_5, s_W_6, s_W_7, s_W_8, s_W_9, s_W_10, s_W_11, s_W_12, s_W_13, s_W_14, s_W_15, s_W_16, s_W_17, s_W_18, s_W_19, s_W_20, s_W_21, s_W_22, s_W_23, s_W_24, s_W_25, s_W_26, s_W_27, s_W_28, s_W_29, s_W_30, s_W_31, s_W_32, s_W_33, s_W_34, s_W_35, s_W_36, s_W_37, s_W_38, s_W_39, s_k_hat_0, s_k_hat_1, s_phase_0, s_phase_1, s_t_bar_0, s_t_bar_1, s_violations_0, s_violations_1, s_s_0, s_s_1, s_k_0, s_k_1, s_gamma_hat_0, s_gamma_hat_1, s_rbf_ratios_0, s_rbf_ratios_1, s_tau_prev_0, s_tau_prev_1, s_faults_0 = state
     t0 = (-_INF < ddqr0 < _INF) and (-_INF < ddqr1 < _INF) and (-_INF < dq0 < _INF) and (-_INF < dq1 < _INF) and (-_INF < dqr0 < _INF) and (-_INF < dqr1 < _INF) and (-_INF < q0 < _INF) and (-_INF < q1 < _INF) and (-_INF < qr0 < _INF) and (-_INF < qr1 < _INF) and (-_INF < t < _INF)
     t1 = p_dt_0*p_eta_0
     t2 = (p_learn_after_switch_0 > 0.5)
@@ -469,109 +471,107 @@ def bfasmc_nn_step_flat(
     t32 = exp(-t24 - t25*(t31*t31))
     t33 = (t29 <= 0.0)
     t34 = (0.05263157894736842)*p_centre_max_0 - 0.05263157894736842*p_centre_min_0
-    t35 = -t28 + t30 + 10.0*t34
-    t36 = exp(-t24 - t25*(t35*t35))
-    t37 = t25*t34
-    t38 = exp(-t37*(t34 + 2.0*t35))
+    t35 = exp(-t25*t34*(-2.0*t28 + 2.0*t30 + t34))
+    t36 = s_rbf_ratios_1*t35
+    t37 = -t28 + t30 + 10.0*t34
+    t38 = exp(-t24 - t25*(t37*t37))
     t39 = t36*t38
-    t40 = exp(-2.0*t25*(t34*t34))
-    t41 = t38*t40
-    t42 = t39*t41
-    t43 = t40*t41
-    t44 = t42*t43
-    t45 = t40*t43
-    t46 = t44*t45
-    t47 = t40*t45
-    t48 = t46*t47
-    t49 = t40*t47
-    t50 = t48*t49
-    t51 = t40*t49
-    t52 = t50*t51
-    t53 = t40*t51
-    t54 = t52*t53
-    t55 = t40*t53
-    t56 = t54*t55
-    t57 = (t56 if t33 else t32)
-    t58 = exp(-t37*(-2.0*t31 + t34))
-    t59 = t32*t58
-    t60 = (t54 if t33 else t59)
-    t61 = t40*t58
-    t62 = t59*t61
-    t63 = (t52 if t33 else t62)
-    t64 = t40*t61
-    t65 = t62*t64
-    t66 = (t50 if t33 else t65)
-    t67 = t40*t64
-    t68 = t65*t67
-    t69 = (t48 if t33 else t68)
-    t70 = t40*t67
-    t71 = t68*t70
-    t72 = (t46 if t33 else t71)
-    t73 = t40*t70
-    t74 = t71*t73
-    t75 = (t44 if t33 else t74)
-    t76 = t40*t73
-    t77 = t74*t76
-    t78 = (t42 if t33 else t77)
-    t79 = t40*t76
-    t80 = t77*t79
-    t81 = (t39 if t33 else t80)
-    t82 = t40*t79
-    t83 = t80*t82
-    t84 = (t36 if t33 else t83)
-    t85 = (t83 if t33 else t36)
-    t86 = (t80 if t33 else t39)
-    t87 = (t77 if t33 else t42)
-    t88 = (t74 if t33 else t44)
-    t89 = (t71 if t33 else t46)
-    t90 = (t68 if t33 else t48)
-    t91 = (t65 if t33 else t50)
-    t92 = (t62 if t33 else t52)
-    t93 = (t59 if t33 else t54)
-    t94 = (t32 if t33 else t56)
-    t95 = (t57*t57) + (t60*t60) + (t63*t63) + (t66*t66) + (t69*t69) + (t72*t72) + (t75*t75) + (t78*t78) + (t81*t81) + (t84*t84) + (t85*t85) + (t86*t86) + (t87*t87) + (t88*t88) + (t89*t89) + (t90*t90) + (t91*t91) + (t92*t92) + (t93*t93) + (t94*t94)
-    t96 = t12*t9
-    t97 = s_W_0*t57 + s_W_10*t72 + s_W_12*t75 + s_W_14*t78 + s_W_16*t81 + s_W_18*t84 + s_W_2*t60 + s_W_20*t85 + s_W_22*t86 + s_W_24*t87 + s_W_26*t88 + s_W_28*t89 + s_W_30*t90 + s_W_32*t91 + s_W_34*t92 + s_W_36*t93 + s_W_38*t94 + s_W_4*t63 + s_W_6*t66 + s_W_8*t69
-    t98 = (t13*t13)*((s_W_0*s_W_0) + (s_W_10*s_W_10) + (s_W_12*s_W_12) + (s_W_14*s_W_14) + (s_W_16*s_W_16) + (s_W_18*s_W_18) + (s_W_2*s_W_2) + (s_W_20*s_W_20) + (s_W_22*s_W_22) + (s_W_24*s_W_24) + (s_W_26*s_W_26) + (s_W_28*s_W_28) + (s_W_30*s_W_30) + (s_W_32*s_W_32) + (s_W_34*s_W_34) + (s_W_36*s_W_36) + (s_W_38*s_W_38) + (s_W_4*s_W_4) + (s_W_6*s_W_6) + (s_W_8*s_W_8)) + 2.0*t13*t96*t97 + t95*(t96*t96)
-    t99 = (p_w_max_0/sqrt(t98) if (t14 < t98) else 1.0)
-    t100 = t13*t99
-    t101 = t96*t99
-    t102 = abs(t20)
-    t103 = t102**(p_gam_1 - 1.0)
-    t104 = t102*t103
-    t105 = tanh(t20)
-    t106 = p_lam_1*t104*t105 + t17
-    t107 = abs(t106)
-    t108 = (1 if (t107 <= (0.5)*p_eps_1) or (s_phase_1 > 0.5) else 0)
-    t109 = t1*(0.0 if t2 and (t108 <= 0.5) else 1.0)
-    t110 = p_sigma_w_0*t109 - 1.0
-    t111 = t106*t109
-    t112 = s_W_1*t57 + s_W_11*t72 + s_W_13*t75 + s_W_15*t78 + s_W_17*t81 + s_W_19*t84 + s_W_21*t85 + s_W_23*t86 + s_W_25*t87 + s_W_27*t88 + s_W_29*t89 + s_W_3*t60 + s_W_31*t90 + s_W_33*t91 + s_W_35*t92 + s_W_37*t93 + s_W_39*t94 + s_W_5*t63 + s_W_7*t66 + s_W_9*t69
-    t113 = (t110*t110)*((s_W_1*s_W_1) + (s_W_11*s_W_11) + (s_W_13*s_W_13) + (s_W_15*s_W_15) + (s_W_17*s_W_17) + (s_W_19*s_W_19) + (s_W_21*s_W_21) + (s_W_23*s_W_23) + (s_W_25*s_W_25) + (s_W_27*s_W_27) + (s_W_29*s_W_29) + (s_W_3*s_W_3) + (s_W_31*s_W_31) + (s_W_33*s_W_33) + (s_W_35*s_W_35) + (s_W_37*s_W_37) + (s_W_39*s_W_39) + (s_W_5*s_W_5) + (s_W_7*s_W_7) + (s_W_9*s_W_9)) + 2.0*t110*t111*t112 + (t111*t111)*t95
-    t114 = (p_w_max_0/sqrt(t113) if (t113 > t14) else 1.0)
-    t115 = t110*t114
-    t116 = t111*t114
-    t117 = (t11 > 0.5)
-    t118 = (t108 > 0.5)
-    t119 = 0.999*p_eps_0
-    t120 = (t10 if (t10 < t119) else t119)
-    t121 = (p_L_0*t120/(p_eps_0 - t120) if t117 else s_k_hat_0)
-    t122 = 0.999*p_eps_1
-    t123 = (t107 if (t107 < t122) else t122)
-    t124 = (p_L_1*t123/(p_eps_1 - t123) if t118 else s_k_hat_1)
-    t125 = ((1.0 if t9 > 0.0 else (-1.0 if t9 < 0.0 else 0.0)) if t117 else tanh(t9/(p_eps_0*p_phi_frac_0)))
-    t126 = t4/p_lam_0
-    t127 = (p_psi_mode_0 > 0.5)
-    t128 = -p_psi_max_0
-    t129 = (_fmin(p_psi_max_0, _fmax(t128, t126/_fmax(p_rho_min_0, p_gam_0*t6*abs(t8) + t7*(1.0 - (t8*t8))))) if t127 else t126*((1.0/t6) if (t5 > 0.0) else 1.0)/p_gam_0)
-    t130 = p_delta_m_0*(ddqr0 - p_k_s_0*t9 - t129) - t121*t125 + t97
-    t131 = ((p_tau_max_0 if (p_tau_max_0 <= t130) else (t130 if (p_tau_max_0 > -t130) else -p_tau_max_0)) if t0 else s_tau_prev_0)
-    t132 = ((1.0 if t106 > 0.0 else (-1.0 if t106 < 0.0 else 0.0)) if t118 else tanh(t106/(p_eps_1*p_phi_frac_1)))
-    t133 = t20/p_lam_1
-    t134 = (_fmin(p_psi_max_0, _fmax(t128, t133/_fmax(p_rho_min_0, p_gam_1*t103*abs(t105) + t104*(1.0 - (t105*t105))))) if t127 else t133*((1.0/t103) if (t102 > 0.0) else 1.0)/p_gam_1)
-    t135 = p_delta_m_1*(ddqr1 - p_k_s_1*t106 - t134) + t112 - t124*t132
-    t136 = ((p_tau_max_1 if (p_tau_max_1 <= t135) else (t135 if (p_tau_max_1 > -t135) else -p_tau_max_1)) if t0 else s_tau_prev_1)
-    return ((-s_W_0*t100 - t101*t57 if t0 else s_W_0), (-s_W_1*t115 - t116*t57 if t0 else s_W_1), (-s_W_2*t100 - t101*t60 if t0 else s_W_2), (-s_W_3*t115 - t116*t60 if t0 else s_W_3), (-s_W_4*t100 - t101*t63 if t0 else s_W_4), (-s_W_5*t115 - t116*t63 if t0 else s_W_5), (-s_W_6*t100 - t101*t66 if t0 else s_W_6), (-s_W_7*t115 - t116*t66 if t0 else s_W_7), (-s_W_8*t100 - t101*t69 if t0 else s_W_8), (-s_W_9*t115 - t116*t69 if t0 else s_W_9), (-s_W_10*t100 - t101*t72 if t0 else s_W_10), (-s_W_11*t115 - t116*t72 if t0 else s_W_11), (-s_W_12*t100 - t101*t75 if t0 else s_W_12), (-s_W_13*t115 - t116*t75 if t0 else s_W_13), (-s_W_14*t100 - t101*t78 if t0 else s_W_14), (-s_W_15*t115 - t116*t78 if t0 else s_W_15), (-s_W_16*t100 - t101*t81 if t0 else s_W_16), (-s_W_17*t115 - t116*t81 if t0 else s_W_17), (-s_W_18*t100 - t101*t84 if t0 else s_W_18), (-s_W_19*t115 - t116*t84 if t0 else s_W_19), (-s_W_20*t100 - t101*t85 if t0 else s_W_20), (-s_W_21*t115 - t116*t85 if t0 else s_W_21), (-s_W_22*t100 - t101*t86 if t0 else s_W_22), (-s_W_23*t115 - t116*t86 if t0 else s_W_23), (-s_W_24*t100 - t101*t87 if t0 else s_W_24), (-s_W_25*t115 - t116*t87 if t0 else s_W_25), (-s_W_26*t100 - t101*t88 if t0 else s_W_26), (-s_W_27*t115 - t116*t88 if t0 else s_W_27), (-s_W_28*t100 - t101*t89 if t0 else s_W_28), (-s_W_29*t115 - t116*t89 if t0 else s_W_29), (-s_W_30*t100 - t101*t90 if t0 else s_W_30), (-s_W_31*t115 - t116*t90 if t0 else s_W_31), (-s_W_32*t100 - t101*t91 if t0 else s_W_32), (-s_W_33*t115 - t116*t91 if t0 else s_W_33), (-s_W_34*t100 - t101*t92 if t0 else s_W_34), (-s_W_35*t115 - t116*t92 if t0 else s_W_35), (-s_W_36*t100 - t101*t93 if t0 else s_W_36), (-s_W_37*t115 - t116*t93 if t0 else s_W_37), (-s_W_38*t100 - t101*t94 if t0 else s_W_38), (-s_W_39*t115 - t116*t94 if t0 else s_W_39), (p_dt_0*(0.0 if t117 else p_delta_0*t10*exp(p_alpha_0*(t10 if (t10 < 10.0) else 10.0))) + s_k_hat_0 if t0 else s_k_hat_0), (p_dt_0*(0.0 if t118 else p_delta_1*t107*exp(p_alpha_1*(t107 if (t107 < 10.0) else 10.0))) + s_k_hat_1 if t0 else s_k_hat_1), (t11 if t0 else s_phase_0), (t108 if t0 else s_phase_1), ((t if t117 and (s_phase_0 <= 0.5) else s_t_bar_0) if t0 else s_t_bar_0), ((t if t118 and (s_phase_1 <= 0.5) else s_t_bar_1) if t0 else s_t_bar_1), ((s_violations_0 + 1 if t117 and (p_eps_0 <= t10) and (s_violations_0 < 2147483647) else s_violations_0) if t0 else s_violations_0), ((s_violations_1 + 1 if t118 and (p_eps_1 <= t107) and (s_violations_1 < 2147483647) else s_violations_1) if t0 else s_violations_1), (t9 if t0 else s_s_0), (t106 if t0 else s_s_1), (t121 if t0 else s_k_0), (t124 if t0 else s_k_1), (t97 if t0 else s_gamma_hat_0), (t112 if t0 else s_gamma_hat_1), t131, t136, (s_faults_0 + 1 if not t0 and (s_faults_0 < 2147483647) else s_faults_0)), (t131, t136)
+    t40 = s_rbf_ratios_0*t36
+    t41 = t39*t40
+    t42 = s_rbf_ratios_0*t40
+    t43 = t41*t42
+    t44 = s_rbf_ratios_0*t42
+    t45 = t43*t44
+    t46 = s_rbf_ratios_0*t44
+    t47 = t45*t46
+    t48 = s_rbf_ratios_0*t46
+    t49 = t47*t48
+    t50 = s_rbf_ratios_0*t48
+    t51 = t49*t50
+    t52 = s_rbf_ratios_0*t50
+    t53 = t51*t52
+    t54 = s_rbf_ratios_0*t52
+    t55 = t53*t54
+    t56 = (t55 if t33 else t32)
+    t57 = t32*t35
+    t58 = (t53 if t33 else t57)
+    t59 = s_rbf_ratios_0*t35
+    t60 = t57*t59
+    t61 = (t51 if t33 else t60)
+    t62 = s_rbf_ratios_0*t59
+    t63 = t60*t62
+    t64 = (t49 if t33 else t63)
+    t65 = s_rbf_ratios_0*t62
+    t66 = t63*t65
+    t67 = (t47 if t33 else t66)
+    t68 = s_rbf_ratios_0*t65
+    t69 = t66*t68
+    t70 = (t45 if t33 else t69)
+    t71 = s_rbf_ratios_0*t68
+    t72 = t69*t71
+    t73 = (t43 if t33 else t72)
+    t74 = s_rbf_ratios_0*t71
+    t75 = t72*t74
+    t76 = (t41 if t33 else t75)
+    t77 = s_rbf_ratios_0*t74
+    t78 = t75*t77
+    t79 = (t39 if t33 else t78)
+    t80 = s_rbf_ratios_0*t77
+    t81 = t78*t80
+    t82 = (t38 if t33 else t81)
+    t83 = (t81 if t33 else t38)
+    t84 = (t78 if t33 else t39)
+    t85 = (t75 if t33 else t41)
+    t86 = (t72 if t33 else t43)
+    t87 = (t69 if t33 else t45)
+    t88 = (t66 if t33 else t47)
+    t89 = (t63 if t33 else t49)
+    t90 = (t60 if t33 else t51)
+    t91 = (t57 if t33 else t53)
+    t92 = (t32 if t33 else t55)
+    t93 = (t56*t56) + (t58*t58) + (t61*t61) + (t64*t64) + (t67*t67) + (t70*t70) + (t73*t73) + (t76*t76) + (t79*t79) + (t82*t82) + (t83*t83) + (t84*t84) + (t85*t85) + (t86*t86) + (t87*t87) + (t88*t88) + (t89*t89) + (t90*t90) + (t91*t91) + (t92*t92)
+    t94 = t12*t9
+    t95 = s_W_0*t56 + s_W_10*t70 + s_W_12*t73 + s_W_14*t76 + s_W_16*t79 + s_W_18*t82 + s_W_2*t58 + s_W_20*t83 + s_W_22*t84 + s_W_24*t85 + s_W_26*t86 + s_W_28*t87 + s_W_30*t88 + s_W_32*t89 + s_W_34*t90 + s_W_36*t91 + s_W_38*t92 + s_W_4*t61 + s_W_6*t64 + s_W_8*t67
+    t96 = (t13*t13)*((s_W_0*s_W_0) + (s_W_10*s_W_10) + (s_W_12*s_W_12) + (s_W_14*s_W_14) + (s_W_16*s_W_16) + (s_W_18*s_W_18) + (s_W_2*s_W_2) + (s_W_20*s_W_20) + (s_W_22*s_W_22) + (s_W_24*s_W_24) + (s_W_26*s_W_26) + (s_W_28*s_W_28) + (s_W_30*s_W_30) + (s_W_32*s_W_32) + (s_W_34*s_W_34) + (s_W_36*s_W_36) + (s_W_38*s_W_38) + (s_W_4*s_W_4) + (s_W_6*s_W_6) + (s_W_8*s_W_8)) + 2.0*t13*t94*t95 + t93*(t94*t94)
+    t97 = (p_w_max_0/sqrt(t96) if (t14 < t96) else 1.0)
+    t98 = t13*t97
+    t99 = t94*t97
+    t100 = abs(t20)
+    t101 = t100**(p_gam_1 - 1.0)
+    t102 = t100*t101
+    t103 = tanh(t20)
+    t104 = p_lam_1*t102*t103 + t17
+    t105 = abs(t104)
+    t106 = (1 if (t105 <= (0.5)*p_eps_1) or (s_phase_1 > 0.5) else 0)
+    t107 = t1*(0.0 if t2 and (t106 <= 0.5) else 1.0)
+    t108 = p_sigma_w_0*t107 - 1.0
+    t109 = t104*t107
+    t110 = s_W_1*t56 + s_W_11*t70 + s_W_13*t73 + s_W_15*t76 + s_W_17*t79 + s_W_19*t82 + s_W_21*t83 + s_W_23*t84 + s_W_25*t85 + s_W_27*t86 + s_W_29*t87 + s_W_3*t58 + s_W_31*t88 + s_W_33*t89 + s_W_35*t90 + s_W_37*t91 + s_W_39*t92 + s_W_5*t61 + s_W_7*t64 + s_W_9*t67
+    t111 = (t108*t108)*((s_W_1*s_W_1) + (s_W_11*s_W_11) + (s_W_13*s_W_13) + (s_W_15*s_W_15) + (s_W_17*s_W_17) + (s_W_19*s_W_19) + (s_W_21*s_W_21) + (s_W_23*s_W_23) + (s_W_25*s_W_25) + (s_W_27*s_W_27) + (s_W_29*s_W_29) + (s_W_3*s_W_3) + (s_W_31*s_W_31) + (s_W_33*s_W_33) + (s_W_35*s_W_35) + (s_W_37*s_W_37) + (s_W_39*s_W_39) + (s_W_5*s_W_5) + (s_W_7*s_W_7) + (s_W_9*s_W_9)) + 2.0*t108*t109*t110 + (t109*t109)*t93
+    t112 = (p_w_max_0/sqrt(t111) if (t111 > t14) else 1.0)
+    t113 = t108*t112
+    t114 = t109*t112
+    t115 = (t11 > 0.5)
+    t116 = (t106 > 0.5)
+    t117 = 0.999*p_eps_0
+    t118 = (t10 if (t10 < t117) else t117)
+    t119 = (p_L_0*t118/(p_eps_0 - t118) if t115 else s_k_hat_0)
+    t120 = 0.999*p_eps_1
+    t121 = (t105 if (t105 < t120) else t120)
+    t122 = (p_L_1*t121/(p_eps_1 - t121) if t116 else s_k_hat_1)
+    t123 = ((1.0 if t9 > 0.0 else (-1.0 if t9 < 0.0 else 0.0)) if t115 else tanh(t9/(p_eps_0*p_phi_frac_0)))
+    t124 = t4/p_lam_0
+    t125 = (p_psi_mode_0 > 0.5)
+    t126 = -p_psi_max_0
+    t127 = (_fmin(p_psi_max_0, _fmax(t126, t124/_fmax(p_rho_min_0, p_gam_0*t6*abs(t8) + t7*(1.0 - (t8*t8))))) if t125 else t124*((1.0/t6) if (t5 > 0.0) else 1.0)/p_gam_0)
+    t128 = p_delta_m_0*(ddqr0 - p_k_s_0*t9 - t127) - t119*t123 + t95
+    t129 = ((p_tau_max_0 if (p_tau_max_0 <= t128) else (t128 if (p_tau_max_0 > -t128) else -p_tau_max_0)) if t0 else s_tau_prev_0)
+    t130 = ((1.0 if t104 > 0.0 else (-1.0 if t104 < 0.0 else 0.0)) if t116 else tanh(t104/(p_eps_1*p_phi_frac_1)))
+    t131 = t20/p_lam_1
+    t132 = (_fmin(p_psi_max_0, _fmax(t126, t131/_fmax(p_rho_min_0, p_gam_1*t101*abs(t103) + t102*(1.0 - (t103*t103))))) if t125 else t131*((1.0/t101) if (t100 > 0.0) else 1.0)/p_gam_1)
+    t133 = p_delta_m_1*(ddqr1 - p_k_s_1*t104 - t132) + t110 - t122*t130
+    t134 = ((p_tau_max_1 if (p_tau_max_1 <= t133) else (t133 if (p_tau_max_1 > -t133) else -p_tau_max_1)) if t0 else s_tau_prev_1)
+    return ((-s_W_0*t98 - t56*t99 if t0 else s_W_0), (-s_W_1*t113 - t114*t56 if t0 else s_W_1), (-s_W_2*t98 - t58*t99 if t0 else s_W_2), (-s_W_3*t113 - t114*t58 if t0 else s_W_3), (-s_W_4*t98 - t61*t99 if t0 else s_W_4), (-s_W_5*t113 - t114*t61 if t0 else s_W_5), (-s_W_6*t98 - t64*t99 if t0 else s_W_6), (-s_W_7*t113 - t114*t64 if t0 else s_W_7), (-s_W_8*t98 - t67*t99 if t0 else s_W_8), (-s_W_9*t113 - t114*t67 if t0 else s_W_9), (-s_W_10*t98 - t70*t99 if t0 else s_W_10), (-s_W_11*t113 - t114*t70 if t0 else s_W_11), (-s_W_12*t98 - t73*t99 if t0 else s_W_12), (-s_W_13*t113 - t114*t73 if t0 else s_W_13), (-s_W_14*t98 - t76*t99 if t0 else s_W_14), (-s_W_15*t113 - t114*t76 if t0 else s_W_15), (-s_W_16*t98 - t79*t99 if t0 else s_W_16), (-s_W_17*t113 - t114*t79 if t0 else s_W_17), (-s_W_18*t98 - t82*t99 if t0 else s_W_18), (-s_W_19*t113 - t114*t82 if t0 else s_W_19), (-s_W_20*t98 - t83*t99 if t0 else s_W_20), (-s_W_21*t113 - t114*t83 if t0 else s_W_21), (-s_W_22*t98 - t84*t99 if t0 else s_W_22), (-s_W_23*t113 - t114*t84 if t0 else s_W_23), (-s_W_24*t98 - t85*t99 if t0 else s_W_24), (-s_W_25*t113 - t114*t85 if t0 else s_W_25), (-s_W_26*t98 - t86*t99 if t0 else s_W_26), (-s_W_27*t113 - t114*t86 if t0 else s_W_27), (-s_W_28*t98 - t87*t99 if t0 else s_W_28), (-s_W_29*t113 - t114*t87 if t0 else s_W_29), (-s_W_30*t98 - t88*t99 if t0 else s_W_30), (-s_W_31*t113 - t114*t88 if t0 else s_W_31), (-s_W_32*t98 - t89*t99 if t0 else s_W_32), (-s_W_33*t113 - t114*t89 if t0 else s_W_33), (-s_W_34*t98 - t90*t99 if t0 else s_W_34), (-s_W_35*t113 - t114*t90 if t0 else s_W_35), (-s_W_36*t98 - t91*t99 if t0 else s_W_36), (-s_W_37*t113 - t114*t91 if t0 else s_W_37), (-s_W_38*t98 - t92*t99 if t0 else s_W_38), (-s_W_39*t113 - t114*t92 if t0 else s_W_39), (p_dt_0*(0.0 if t115 else p_delta_0*t10*exp(p_alpha_0*(t10 if (t10 < 10.0) else 10.0))) + s_k_hat_0 if t0 else s_k_hat_0), (p_dt_0*(0.0 if t116 else p_delta_1*t105*exp(p_alpha_1*(t105 if (t105 < 10.0) else 10.0))) + s_k_hat_1 if t0 else s_k_hat_1), (t11 if t0 else s_phase_0), (t106 if t0 else s_phase_1), ((t if t115 and (s_phase_0 <= 0.5) else s_t_bar_0) if t0 else s_t_bar_0), ((t if t116 and (s_phase_1 <= 0.5) else s_t_bar_1) if t0 else s_t_bar_1), ((s_violations_0 + 1 if t115 and (p_eps_0 <= t10) and (s_violations_0 < 2147483647) else s_violations_0) if t0 else s_violations_0), ((s_violations_1 + 1 if t116 and (p_eps_1 <= t105) and (s_violations_1 < 2147483647) else s_violations_1) if t0 else s_violations_1), (t9 if t0 else s_s_0), (t104 if t0 else s_s_1), (t119 if t0 else s_k_0), (t122 if t0 else s_k_1), (t95 if t0 else s_gamma_hat_0), (t110 if t0 else s_gamma_hat_1), s_rbf_ratios_0, s_rbf_ratios_1, t129, t134, (s_faults_0 + 1 if not t0 and (s_faults_0 < 2147483647) else s_faults_0)), (t129, t134)
 
 
 def bfasmc_nn_step(
@@ -599,8 +599,8 @@ def bfasmc_nn_step(
     returns state (dict): BFASMC-NN (Chen et al. 2026): controller state
     returns tau (array (2,)): torque to apply, saturated to +-tau_max [N m]
     """
-    _r0, _r1 = bfasmc_nn_step_flat((*_floats('params.lam', params["lam"], 2), *_floats('params.gam', params["gam"], 2), *_floats('params.delta_m', params["delta_m"], 2), float(params["psi_mode"]), float(params["rho_min"]), float(params["psi_max"]), *_floats('params.k_s', params["k_s"], 2), *_floats('params.delta', params["delta"], 2), *_floats('params.alpha', params["alpha"], 2), *_floats('params.L', params["L"], 2), *_floats('params.eps', params["eps"], 2), *_floats('params.phi_frac', params["phi_frac"], 2), float(params["centre_min"]), float(params["centre_max"]), float(params["rbf_width"]), *_floats('params.x_scale', params["x_scale"], 4), float(params["eta"]), float(params["sigma_w"]), float(params["w_max"]), float(params["learn_after_switch"]), float(params["dt"]), *_floats('params.tau_max', params["tau_max"], 2)), (*_floats('state.W', state["W"], 40), *_floats('state.k_hat', state["k_hat"], 2), *_ints('state.phase', state["phase"], 2), *_floats('state.t_bar', state["t_bar"], 2), *_ints('state.violations', state["violations"], 2), *_floats('state.s', state["s"], 2), *_floats('state.k', state["k"], 2), *_floats('state.gamma_hat', state["gamma_hat"], 2), *_floats('state.tau_prev', state["tau_prev"], 2), int(state["faults"])), float(t), *_floats('q', q, 2), *_floats('dq', dq, 2), *_floats('qr', qr, 2), *_floats('dqr', dqr, 2), *_floats('ddqr', ddqr, 2))
-    return {"W": np.array([[_r0[0], _r0[1]], [_r0[2], _r0[3]], [_r0[4], _r0[5]], [_r0[6], _r0[7]], [_r0[8], _r0[9]], [_r0[10], _r0[11]], [_r0[12], _r0[13]], [_r0[14], _r0[15]], [_r0[16], _r0[17]], [_r0[18], _r0[19]], [_r0[20], _r0[21]], [_r0[22], _r0[23]], [_r0[24], _r0[25]], [_r0[26], _r0[27]], [_r0[28], _r0[29]], [_r0[30], _r0[31]], [_r0[32], _r0[33]], [_r0[34], _r0[35]], [_r0[36], _r0[37]], [_r0[38], _r0[39]]]), "k_hat": np.array([_r0[40], _r0[41]]), "phase": np.array([_r0[42], _r0[43]]), "t_bar": np.array([_r0[44], _r0[45]]), "violations": np.array([_r0[46], _r0[47]]), "s": np.array([_r0[48], _r0[49]]), "k": np.array([_r0[50], _r0[51]]), "gamma_hat": np.array([_r0[52], _r0[53]]), "tau_prev": np.array([_r0[54], _r0[55]]), "faults": _r0[56]}, np.array(_r1)
+    _r0, _r1 = bfasmc_nn_step_flat((*_floats('params.lam', params["lam"], 2), *_floats('params.gam', params["gam"], 2), *_floats('params.delta_m', params["delta_m"], 2), float(params["psi_mode"]), float(params["rho_min"]), float(params["psi_max"]), *_floats('params.k_s', params["k_s"], 2), *_floats('params.delta', params["delta"], 2), *_floats('params.alpha', params["alpha"], 2), *_floats('params.L', params["L"], 2), *_floats('params.eps', params["eps"], 2), *_floats('params.phi_frac', params["phi_frac"], 2), float(params["centre_min"]), float(params["centre_max"]), float(params["rbf_width"]), *_floats('params.x_scale', params["x_scale"], 4), float(params["eta"]), float(params["sigma_w"]), float(params["w_max"]), float(params["learn_after_switch"]), float(params["dt"]), *_floats('params.tau_max', params["tau_max"], 2)), (*_floats('state.W', state["W"], 40), *_floats('state.k_hat', state["k_hat"], 2), *_ints('state.phase', state["phase"], 2), *_floats('state.t_bar', state["t_bar"], 2), *_ints('state.violations', state["violations"], 2), *_floats('state.s', state["s"], 2), *_floats('state.k', state["k"], 2), *_floats('state.gamma_hat', state["gamma_hat"], 2), *_floats('state.rbf_ratios', state["rbf_ratios"], 2), *_floats('state.tau_prev', state["tau_prev"], 2), int(state["faults"])), float(t), *_floats('q', q, 2), *_floats('dq', dq, 2), *_floats('qr', qr, 2), *_floats('dqr', dqr, 2), *_floats('ddqr', ddqr, 2))
+    return {"W": np.array([[_r0[0], _r0[1]], [_r0[2], _r0[3]], [_r0[4], _r0[5]], [_r0[6], _r0[7]], [_r0[8], _r0[9]], [_r0[10], _r0[11]], [_r0[12], _r0[13]], [_r0[14], _r0[15]], [_r0[16], _r0[17]], [_r0[18], _r0[19]], [_r0[20], _r0[21]], [_r0[22], _r0[23]], [_r0[24], _r0[25]], [_r0[26], _r0[27]], [_r0[28], _r0[29]], [_r0[30], _r0[31]], [_r0[32], _r0[33]], [_r0[34], _r0[35]], [_r0[36], _r0[37]], [_r0[38], _r0[39]]]), "k_hat": np.array([_r0[40], _r0[41]]), "phase": np.array([_r0[42], _r0[43]]), "t_bar": np.array([_r0[44], _r0[45]]), "violations": np.array([_r0[46], _r0[47]]), "s": np.array([_r0[48], _r0[49]]), "k": np.array([_r0[50], _r0[51]]), "gamma_hat": np.array([_r0[52], _r0[53]]), "rbf_ratios": np.array([_r0[54], _r0[55]]), "tau_prev": np.array([_r0[56], _r0[57]]), "faults": _r0[58]}, np.array(_r1)
 
 
 def fntsmc_leso_init_flat() -> tuple[float, ...]:

@@ -66,6 +66,7 @@ typedef struct {
     paper_drone_arm_real s[2];  /* diagnostic: sliding variable of this sample [rad] */
     paper_drone_arm_real k[2];  /* diagnostic: switching gain in force this sample [N m] */
     paper_drone_arm_real gamma_hat[2];  /* diagnostic: NN estimate of the lumped disturbance [N m] */
+    paper_drone_arm_real rbf_ratios[2];  /* RBF layer: exp(-2 kappa h^2), the step of the chain's ratios, and its power nodes//2, from the first run's ratio to the second's [-]; from the parameters at reset, then held */
     paper_drone_arm_real tau_prev[2];  /* torque applied at the previous step [N m] */
     int32_t faults;  /* steps with a non-finite input (held the previous torque), stops at 2147483647 [-] */
 } paper_drone_arm_bfasmc_nn_state;
