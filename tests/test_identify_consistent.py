@@ -8,26 +8,17 @@ body has pulled back to physical ones."""
 import numpy as np
 import pytest
 import yaml
-from support.harness import ROOT, Generated
-from talon_robotics.derive.codegen.render import write_files
+from support.harness import ROOT, generate_file
 from talon_robotics.derive.input.robot import load_robot
-from talon_robotics.derive.pipeline import run
 from talon_robotics.runtime.identify import consistent
 from talon_robotics.runtime.models import embedded, python_model
 
 CHAIN3 = ROOT / "tests" / "robots" / "chain3_standard.yaml"
 
 
-def model_only(path, folder) -> Generated:
-    robot = load_robot(path)
-    result = run(robot, controllers=())
-    write_files(result.files, folder)
-    return Generated(robot, result, folder)
-
-
 @pytest.fixture(scope="module")
-def chain3(tmp_path_factory):
-    return model_only(CHAIN3, tmp_path_factory.mktemp("chain3"))
+def chain3(generated_robots):
+    return generated_robots(CHAIN3)          # conftest's: derived once per session
 
 
 def inputs(generated):
@@ -85,7 +76,7 @@ def test_identified_robot_file_derives_to_the_sdps_base_parameters(chain3, tmp_p
         assert np.min(np.linalg.eigvalsh(J)) >= -1e-9 * np.max(np.abs(J))
     path = tmp_path / "identified.yaml"
     path.write_text(consistent.identified_robot(spec, solution, "a test"))
-    identified = model_only(path, tmp_path / "derived")
+    identified = generate_file(path, tmp_path / "derived", controllers=())      # its model alone
     scale = np.max(np.abs(truth))
     error = np.max(np.abs(identified.python().base_parameters() - solution["beta"])) / scale
     print(f"\nidentified robot file's base parameters vs the SDP's: {error:.2e} relative")

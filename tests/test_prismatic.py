@@ -3,7 +3,7 @@ joint, tests/support/reference.py), the Jacobian's prismatic column, the energy 
 and the robot file's `type` and `theta` fields."""
 import numpy as np
 import pytest
-from support.harness import ROOT, CModule, relative_error
+from support.harness import ROOT, relative_error
 from support.reference import PinocchioReference, random_state
 from talon_robotics.derive.input.robot import RobotFileError, load_robot
 from test_dynamics_reference import TOLERANCE, comparisons
@@ -34,9 +34,9 @@ def test_python_matches_pinocchio(path, generated):
 
 
 @pytest.mark.parametrize("path", PRISMATIC_ROBOTS, ids=IDS)
-def test_c_matches_pinocchio(path, generated):
+def test_c_matches_pinocchio(path, generated, c_models):
     g = generated(path)
-    failing = {k: v for k, v in worst_errors(CModule(g), g.robot).items() if v > TOLERANCE}
+    failing = {k: v for k, v in worst_errors(c_models(path), g.robot).items() if v > TOLERANCE}
     assert not failing, failing
 
 

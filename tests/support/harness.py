@@ -41,14 +41,16 @@ class Generated:
         return {p.spec.name: p.spec for p in self.result.programs}
 
 
-def generate(robot: Robot, folder: Path) -> Generated:
-    result = run(robot)
+def generate(robot: Robot, folder: Path, controllers=None) -> Generated:
+    """controllers as derive's pipeline.run takes them: () derives the model alone, in about
+    a third of the time, for a test that reads nothing of the control module."""
+    result = run(robot, controllers=controllers)
     write_files(result.files, folder)
     return Generated(robot, result, folder)
 
 
-def generate_file(path: Path, folder: Path) -> Generated:
-    return generate(load_robot(path), folder)
+def generate_file(path: Path, folder: Path, controllers=None) -> Generated:
+    return generate(load_robot(path), folder, controllers)
 
 
 def compile_shared(sources: list[Path], output: Path, flags=(), cc: str = "gcc") -> Path:
