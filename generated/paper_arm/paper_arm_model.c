@@ -52,11 +52,11 @@ void paper_arm_mass_matrix(const paper_arm_real *q, paper_arm_real *out)
 void paper_arm_coriolis_matrix(const paper_arm_real *q, const paper_arm_real *dq, paper_arm_real *out)
 {
     const paper_arm_real q1 = q[1];
-    const paper_arm_real t0 = PAPER_ARM_SIN(q1);
     const paper_arm_real dq0 = dq[0];
+    const paper_arm_real dq1 = dq[1];
+    const paper_arm_real t0 = PAPER_ARM_SIN(q1);
     const paper_arm_real t1 = PAPER_ARM_R(0.113)*dq0*t0;
     const paper_arm_real t2 = PAPER_ARM_R(0.05740000000000001)*t1;
-    const paper_arm_real dq1 = dq[1];
     const paper_arm_real t3 = dq0 + dq1;
     const paper_arm_real t4 = PAPER_ARM_R(0.05740000000000001)*t3;
     const paper_arm_real t5 = t0*t4;
@@ -70,10 +70,10 @@ void paper_arm_coriolis_matrix(const paper_arm_real *q, const paper_arm_real *dq
 
 void paper_arm_gravity_torque(const paper_arm_real *q, paper_arm_real *out)
 {
+    const paper_arm_real q0 = q[0];
     const paper_arm_real q1 = q[1];
     const paper_arm_real t0 = PAPER_ARM_SIN(q1);
     const paper_arm_real t1 = PAPER_ARM_R(0.05740000000000001)*t0;
-    const paper_arm_real q0 = q[0];
     const paper_arm_real t2 = PAPER_ARM_SIN(q0);
     const paper_arm_real t3 = PAPER_ARM_R(9.8)*t2;
     const paper_arm_real t4 = PAPER_ARM_COS(q1);
@@ -91,8 +91,8 @@ void paper_arm_gravity_torque(const paper_arm_real *q, paper_arm_real *out)
 void paper_arm_friction_torque(const paper_arm_real *dq, paper_arm_real *out)
 {
     const paper_arm_real dq0 = dq[0];
-    const paper_arm_real t0 = PAPER_ARM_R(0.002)*dq0 + PAPER_ARM_R(0.01)*paper_arm_sign(dq0);
     const paper_arm_real dq1 = dq[1];
+    const paper_arm_real t0 = PAPER_ARM_R(0.002)*dq0 + PAPER_ARM_R(0.01)*paper_arm_sign(dq0);
     const paper_arm_real t1 = PAPER_ARM_R(0.002)*dq1 + PAPER_ARM_R(0.01)*paper_arm_sign(dq1);
     out[0] = t0;
     out[1] = t1;
@@ -100,24 +100,24 @@ void paper_arm_friction_torque(const paper_arm_real *dq, paper_arm_real *out)
 
 void paper_arm_inverse_dynamics(const paper_arm_real *q, const paper_arm_real *dq, const paper_arm_real *ddq, paper_arm_real *out)
 {
-    const paper_arm_real dq0 = dq[0];
-    const paper_arm_real t0 = PAPER_ARM_R(0.002)*dq0 + PAPER_ARM_R(0.01)*paper_arm_sign(dq0);
     const paper_arm_real q0 = q[0];
+    const paper_arm_real q1 = q[1];
+    const paper_arm_real dq0 = dq[0];
+    const paper_arm_real dq1 = dq[1];
+    const paper_arm_real ddq0 = ddq[0];
+    const paper_arm_real ddq1 = ddq[1];
+    const paper_arm_real t0 = PAPER_ARM_R(0.002)*dq0 + PAPER_ARM_R(0.01)*paper_arm_sign(dq0);
     const paper_arm_real t1 = PAPER_ARM_COS(q0);
     const paper_arm_real t2 = PAPER_ARM_R(9.8)*t1;
-    const paper_arm_real ddq0 = ddq[0];
     const paper_arm_real t3 = PAPER_ARM_R(0.0035991330000000005)*ddq0 + PAPER_ARM_R(0.033491)*t2;
-    const paper_arm_real q1 = q[1];
     const paper_arm_real t4 = PAPER_ARM_SIN(q1);
     const paper_arm_real t5 = PAPER_ARM_SIN(q0);
     const paper_arm_real t6 = PAPER_ARM_R(9.8)*t5;
     const paper_arm_real t7 = (dq0*dq0);
     const paper_arm_real t8 = PAPER_ARM_COS(q1);
     const paper_arm_real t9 = t4*(t6 - PAPER_ARM_R(0.113)*t7) - t8*(PAPER_ARM_R(0.113)*ddq0 + t2);
-    const paper_arm_real ddq1 = ddq[1];
     const paper_arm_real t10 = ddq0 + ddq1;
     const paper_arm_real t11 = -PAPER_ARM_R(0.016880000000000003)*t10 + PAPER_ARM_R(0.05740000000000001)*t9;
-    const paper_arm_real dq1 = dq[1];
     const paper_arm_real t12 = dq0 + dq1;
     const paper_arm_real t13 = (t12*t12);
     const paper_arm_real t14 = PAPER_ARM_R(0.05740000000000001)*t13;
@@ -134,13 +134,16 @@ void paper_arm_inverse_dynamics(const paper_arm_real *q, const paper_arm_real *d
 
 void paper_arm_forward_dynamics(const paper_arm_real *q, const paper_arm_real *dq, const paper_arm_real *tau, paper_arm_real *out)
 {
-    const paper_arm_real dq0 = dq[0];
-    const paper_arm_real t0 = PAPER_ARM_R(0.002)*dq0 + PAPER_ARM_R(0.01)*paper_arm_sign(dq0);
     const paper_arm_real q0 = q[0];
+    const paper_arm_real q1 = q[1];
+    const paper_arm_real dq0 = dq[0];
+    const paper_arm_real dq1 = dq[1];
+    const paper_arm_real tau0 = tau[0];
+    const paper_arm_real tau1 = tau[1];
+    const paper_arm_real t0 = PAPER_ARM_R(0.002)*dq0 + PAPER_ARM_R(0.01)*paper_arm_sign(dq0);
     const paper_arm_real t1 = PAPER_ARM_COS(q0);
     const paper_arm_real t2 = PAPER_ARM_R(9.8)*t1;
     const paper_arm_real t3 = PAPER_ARM_R(0.033491)*t2;
-    const paper_arm_real q1 = q[1];
     const paper_arm_real t4 = PAPER_ARM_COS(q1);
     const paper_arm_real t5 = PAPER_ARM_SIN(q1);
     const paper_arm_real t6 = PAPER_ARM_SIN(q0);
@@ -148,14 +151,12 @@ void paper_arm_forward_dynamics(const paper_arm_real *q, const paper_arm_real *d
     const paper_arm_real t8 = (dq0*dq0);
     const paper_arm_real t9 = -t2*t4 + t5*(t7 - PAPER_ARM_R(0.113)*t8);
     const paper_arm_real t10 = PAPER_ARM_R(0.05740000000000001)*t9;
-    const paper_arm_real dq1 = dq[1];
     const paper_arm_real t11 = dq0 + dq1;
     const paper_arm_real t12 = (t11*t11);
     const paper_arm_real t13 = PAPER_ARM_R(0.05740000000000001)*t12;
     const paper_arm_real t14 = t13*t5;
     const paper_arm_real t15 = t10 + PAPER_ARM_R(0.113)*t14;
     const paper_arm_real t16 = -t15 + t3;
-    const paper_arm_real tau0 = tau[0];
     const paper_arm_real t17 = t0 + t16 - tau0;
     const paper_arm_real t18 = PAPER_ARM_R(0.05740000000000001)*t4;
     const paper_arm_real t19 = PAPER_ARM_R(0.226)*t18 + PAPER_ARM_R(0.016880000000000003);
@@ -166,7 +167,6 @@ void paper_arm_forward_dynamics(const paper_arm_real *q, const paper_arm_real *d
     const paper_arm_real t24 = t22*t23 + PAPER_ARM_R(-0.016880000000000003);
     const paper_arm_real t25 = (PAPER_ARM_R(1.0)/t24);
     const paper_arm_real t26 = PAPER_ARM_R(0.002)*dq1 + PAPER_ARM_R(0.01)*paper_arm_sign(dq1);
-    const paper_arm_real tau1 = tau[1];
     const paper_arm_real t27 = t10 - t26 + tau1;
     const paper_arm_real t28 = t17*t23 + t27;
     const paper_arm_real t29 = t25*t28;
@@ -178,8 +178,8 @@ void paper_arm_forward_dynamics(const paper_arm_real *q, const paper_arm_real *d
 void paper_arm_end_effector_pose(const paper_arm_real *q, paper_arm_real *out)
 {
     const paper_arm_real q0 = q[0];
-    const paper_arm_real t0 = PAPER_ARM_SIN(q0);
     const paper_arm_real q1 = q[1];
+    const paper_arm_real t0 = PAPER_ARM_SIN(q0);
     const paper_arm_real t1 = PAPER_ARM_SIN(q1);
     const paper_arm_real t2 = PAPER_ARM_COS(q0);
     const paper_arm_real t3 = PAPER_ARM_COS(q1);
@@ -213,9 +213,9 @@ void paper_arm_end_effector_pose(const paper_arm_real *q, paper_arm_real *out)
 void paper_arm_jacobian(const paper_arm_real *q, paper_arm_real *out)
 {
     const paper_arm_real q0 = q[0];
+    const paper_arm_real q1 = q[1];
     const paper_arm_real t0 = PAPER_ARM_SIN(q0);
     const paper_arm_real t1 = PAPER_ARM_R(0.113)*t0;
-    const paper_arm_real q1 = q[1];
     const paper_arm_real t2 = PAPER_ARM_COS(q1);
     const paper_arm_real t3 = PAPER_ARM_R(0.4)*t2;
     const paper_arm_real t4 = PAPER_ARM_COS(q0);
@@ -260,22 +260,22 @@ void paper_arm_inverse_kinematics(const paper_arm_real *target, paper_arm_real *
 void paper_arm_regressor(const paper_arm_real *q, const paper_arm_real *dq, const paper_arm_real *ddq, paper_arm_real *out)
 {
     const paper_arm_real q0 = q[0];
+    const paper_arm_real q1 = q[1];
+    const paper_arm_real dq0 = dq[0];
+    const paper_arm_real dq1 = dq[1];
+    const paper_arm_real ddq0 = ddq[0];
+    const paper_arm_real ddq1 = ddq[1];
     const paper_arm_real t0 = PAPER_ARM_COS(q0);
     const paper_arm_real t1 = PAPER_ARM_R(9.8)*t0;
     const paper_arm_real t2 = PAPER_ARM_SIN(q0);
     const paper_arm_real t3 = PAPER_ARM_R(9.8)*t2;
-    const paper_arm_real ddq0 = ddq[0];
-    const paper_arm_real ddq1 = ddq[1];
     const paper_arm_real t4 = ddq0 + ddq1;
-    const paper_arm_real dq0 = dq[0];
     const paper_arm_real t5 = (dq0*dq0);
     const paper_arm_real t6 = t3 - PAPER_ARM_R(0.113)*t5;
-    const paper_arm_real q1 = q[1];
     const paper_arm_real t7 = PAPER_ARM_SIN(q1);
     const paper_arm_real t8 = PAPER_ARM_R(0.113)*ddq0 + t1;
     const paper_arm_real t9 = PAPER_ARM_COS(q1);
     const paper_arm_real t10 = t6*t7 - t8*t9;
-    const paper_arm_real dq1 = dq[1];
     const paper_arm_real t11 = dq0 + dq1;
     const paper_arm_real t12 = (t11*t11);
     const paper_arm_real t13 = t12*t7 - t4*t9;

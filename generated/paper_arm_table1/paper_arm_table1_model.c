@@ -52,11 +52,11 @@ void paper_arm_table1_mass_matrix(const paper_arm_table1_real *q, paper_arm_tabl
 void paper_arm_table1_coriolis_matrix(const paper_arm_table1_real *q, const paper_arm_table1_real *dq, paper_arm_table1_real *out)
 {
     const paper_arm_table1_real q1 = q[1];
-    const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_SIN(q1);
     const paper_arm_table1_real dq0 = dq[0];
+    const paper_arm_table1_real dq1 = dq[1];
+    const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_SIN(q1);
     const paper_arm_table1_real t1 = PAPER_ARM_TABLE1_R(0.191)*dq0*t0;
     const paper_arm_table1_real t2 = PAPER_ARM_TABLE1_R(0.05494)*t1;
-    const paper_arm_table1_real dq1 = dq[1];
     const paper_arm_table1_real t3 = dq0 + dq1;
     const paper_arm_table1_real t4 = PAPER_ARM_TABLE1_R(0.05494)*t3;
     const paper_arm_table1_real t5 = t0*t4;
@@ -70,10 +70,10 @@ void paper_arm_table1_coriolis_matrix(const paper_arm_table1_real *q, const pape
 
 void paper_arm_table1_gravity_torque(const paper_arm_table1_real *q, paper_arm_table1_real *out)
 {
+    const paper_arm_table1_real q0 = q[0];
     const paper_arm_table1_real q1 = q[1];
     const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_SIN(q1);
     const paper_arm_table1_real t1 = PAPER_ARM_TABLE1_R(0.05494)*t0;
-    const paper_arm_table1_real q0 = q[0];
     const paper_arm_table1_real t2 = PAPER_ARM_TABLE1_SIN(q0);
     const paper_arm_table1_real t3 = PAPER_ARM_TABLE1_R(9.8)*t2;
     const paper_arm_table1_real t4 = PAPER_ARM_TABLE1_COS(q1);
@@ -91,8 +91,8 @@ void paper_arm_table1_gravity_torque(const paper_arm_table1_real *q, paper_arm_t
 void paper_arm_table1_friction_torque(const paper_arm_table1_real *dq, paper_arm_table1_real *out)
 {
     const paper_arm_table1_real dq0 = dq[0];
-    const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_R(0.002)*dq0 + PAPER_ARM_TABLE1_R(0.01)*paper_arm_table1_sign(dq0);
     const paper_arm_table1_real dq1 = dq[1];
+    const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_R(0.002)*dq0 + PAPER_ARM_TABLE1_R(0.01)*paper_arm_table1_sign(dq0);
     const paper_arm_table1_real t1 = PAPER_ARM_TABLE1_R(0.002)*dq1 + PAPER_ARM_TABLE1_R(0.01)*paper_arm_table1_sign(dq1);
     out[0] = t0;
     out[1] = t1;
@@ -100,24 +100,24 @@ void paper_arm_table1_friction_torque(const paper_arm_table1_real *dq, paper_arm
 
 void paper_arm_table1_inverse_dynamics(const paper_arm_table1_real *q, const paper_arm_table1_real *dq, const paper_arm_table1_real *ddq, paper_arm_table1_real *out)
 {
-    const paper_arm_table1_real dq0 = dq[0];
-    const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_R(0.002)*dq0 + PAPER_ARM_TABLE1_R(0.01)*paper_arm_table1_sign(dq0);
     const paper_arm_table1_real q0 = q[0];
+    const paper_arm_table1_real q1 = q[1];
+    const paper_arm_table1_real dq0 = dq[0];
+    const paper_arm_table1_real dq1 = dq[1];
+    const paper_arm_table1_real ddq0 = ddq[0];
+    const paper_arm_table1_real ddq1 = ddq[1];
+    const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_R(0.002)*dq0 + PAPER_ARM_TABLE1_R(0.01)*paper_arm_table1_sign(dq0);
     const paper_arm_table1_real t1 = PAPER_ARM_TABLE1_COS(q0);
     const paper_arm_table1_real t2 = PAPER_ARM_TABLE1_R(9.8)*t1;
-    const paper_arm_table1_real ddq0 = ddq[0];
     const paper_arm_table1_real t3 = PAPER_ARM_TABLE1_R(0.009693117000000001)*ddq0 + PAPER_ARM_TABLE1_R(0.053537)*t2;
-    const paper_arm_table1_real q1 = q[1];
     const paper_arm_table1_real t4 = PAPER_ARM_TABLE1_SIN(q1);
     const paper_arm_table1_real t5 = PAPER_ARM_TABLE1_SIN(q0);
     const paper_arm_table1_real t6 = PAPER_ARM_TABLE1_R(9.8)*t5;
     const paper_arm_table1_real t7 = (dq0*dq0);
     const paper_arm_table1_real t8 = PAPER_ARM_TABLE1_COS(q1);
     const paper_arm_table1_real t9 = t4*(t6 - PAPER_ARM_TABLE1_R(0.191)*t7) - t8*(PAPER_ARM_TABLE1_R(0.191)*ddq0 + t2);
-    const paper_arm_table1_real ddq1 = ddq[1];
     const paper_arm_table1_real t10 = ddq0 + ddq1;
     const paper_arm_table1_real t11 = -PAPER_ARM_TABLE1_R(0.01511372)*t10 + PAPER_ARM_TABLE1_R(0.05494)*t9;
-    const paper_arm_table1_real dq1 = dq[1];
     const paper_arm_table1_real t12 = dq0 + dq1;
     const paper_arm_table1_real t13 = (t12*t12);
     const paper_arm_table1_real t14 = PAPER_ARM_TABLE1_R(0.05494)*t13;
@@ -135,19 +135,21 @@ void paper_arm_table1_inverse_dynamics(const paper_arm_table1_real *q, const pap
 void paper_arm_table1_forward_dynamics(const paper_arm_table1_real *q, const paper_arm_table1_real *dq, const paper_arm_table1_real *tau, paper_arm_table1_real *out)
 {
     const paper_arm_table1_real q0 = q[0];
+    const paper_arm_table1_real q1 = q[1];
+    const paper_arm_table1_real dq0 = dq[0];
+    const paper_arm_table1_real dq1 = dq[1];
+    const paper_arm_table1_real tau0 = tau[0];
+    const paper_arm_table1_real tau1 = tau[1];
     const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_COS(q0);
     const paper_arm_table1_real t1 = PAPER_ARM_TABLE1_R(9.8)*t0;
     const paper_arm_table1_real t2 = PAPER_ARM_TABLE1_R(0.053537)*t1;
-    const paper_arm_table1_real q1 = q[1];
     const paper_arm_table1_real t3 = PAPER_ARM_TABLE1_COS(q1);
     const paper_arm_table1_real t4 = PAPER_ARM_TABLE1_SIN(q1);
     const paper_arm_table1_real t5 = PAPER_ARM_TABLE1_SIN(q0);
     const paper_arm_table1_real t6 = PAPER_ARM_TABLE1_R(9.8)*t5;
-    const paper_arm_table1_real dq0 = dq[0];
     const paper_arm_table1_real t7 = (dq0*dq0);
     const paper_arm_table1_real t8 = -t1*t3 + t4*(t6 - PAPER_ARM_TABLE1_R(0.191)*t7);
     const paper_arm_table1_real t9 = PAPER_ARM_TABLE1_R(0.05494)*t8;
-    const paper_arm_table1_real dq1 = dq[1];
     const paper_arm_table1_real t10 = dq0 + dq1;
     const paper_arm_table1_real t11 = (t10*t10);
     const paper_arm_table1_real t12 = PAPER_ARM_TABLE1_R(0.05494)*t11;
@@ -155,7 +157,6 @@ void paper_arm_table1_forward_dynamics(const paper_arm_table1_real *q, const pap
     const paper_arm_table1_real t14 = PAPER_ARM_TABLE1_R(0.191)*t13 + t9;
     const paper_arm_table1_real t15 = -t14 + t2;
     const paper_arm_table1_real t16 = PAPER_ARM_TABLE1_R(0.002)*dq0 + PAPER_ARM_TABLE1_R(0.01)*paper_arm_table1_sign(dq0);
-    const paper_arm_table1_real tau0 = tau[0];
     const paper_arm_table1_real t17 = t15 + t16 - tau0;
     const paper_arm_table1_real t18 = PAPER_ARM_TABLE1_R(0.05494)*t3;
     const paper_arm_table1_real t19 = PAPER_ARM_TABLE1_R(0.382)*t18 + PAPER_ARM_TABLE1_R(0.01511372);
@@ -166,7 +167,6 @@ void paper_arm_table1_forward_dynamics(const paper_arm_table1_real *q, const pap
     const paper_arm_table1_real t24 = t22*t23 + PAPER_ARM_TABLE1_R(-0.01511372);
     const paper_arm_table1_real t25 = (PAPER_ARM_TABLE1_R(1.0)/t24);
     const paper_arm_table1_real t26 = PAPER_ARM_TABLE1_R(0.002)*dq1 + PAPER_ARM_TABLE1_R(0.01)*paper_arm_table1_sign(dq1);
-    const paper_arm_table1_real tau1 = tau[1];
     const paper_arm_table1_real t27 = -t26 + t9 + tau1;
     const paper_arm_table1_real t28 = t17*t23 + t27;
     const paper_arm_table1_real t29 = t25*t28;
@@ -178,8 +178,8 @@ void paper_arm_table1_forward_dynamics(const paper_arm_table1_real *q, const pap
 void paper_arm_table1_end_effector_pose(const paper_arm_table1_real *q, paper_arm_table1_real *out)
 {
     const paper_arm_table1_real q0 = q[0];
-    const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_SIN(q0);
     const paper_arm_table1_real q1 = q[1];
+    const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_SIN(q0);
     const paper_arm_table1_real t1 = PAPER_ARM_TABLE1_SIN(q1);
     const paper_arm_table1_real t2 = PAPER_ARM_TABLE1_COS(q0);
     const paper_arm_table1_real t3 = PAPER_ARM_TABLE1_COS(q1);
@@ -213,9 +213,9 @@ void paper_arm_table1_end_effector_pose(const paper_arm_table1_real *q, paper_ar
 void paper_arm_table1_jacobian(const paper_arm_table1_real *q, paper_arm_table1_real *out)
 {
     const paper_arm_table1_real q0 = q[0];
+    const paper_arm_table1_real q1 = q[1];
     const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_SIN(q0);
     const paper_arm_table1_real t1 = PAPER_ARM_TABLE1_R(0.191)*t0;
-    const paper_arm_table1_real q1 = q[1];
     const paper_arm_table1_real t2 = PAPER_ARM_TABLE1_COS(q1);
     const paper_arm_table1_real t3 = PAPER_ARM_TABLE1_R(0.318)*t2;
     const paper_arm_table1_real t4 = PAPER_ARM_TABLE1_COS(q0);
@@ -261,22 +261,22 @@ void paper_arm_table1_inverse_kinematics(const paper_arm_table1_real *target, pa
 void paper_arm_table1_regressor(const paper_arm_table1_real *q, const paper_arm_table1_real *dq, const paper_arm_table1_real *ddq, paper_arm_table1_real *out)
 {
     const paper_arm_table1_real q0 = q[0];
+    const paper_arm_table1_real q1 = q[1];
+    const paper_arm_table1_real dq0 = dq[0];
+    const paper_arm_table1_real dq1 = dq[1];
+    const paper_arm_table1_real ddq0 = ddq[0];
+    const paper_arm_table1_real ddq1 = ddq[1];
     const paper_arm_table1_real t0 = PAPER_ARM_TABLE1_COS(q0);
     const paper_arm_table1_real t1 = PAPER_ARM_TABLE1_R(9.8)*t0;
     const paper_arm_table1_real t2 = PAPER_ARM_TABLE1_SIN(q0);
     const paper_arm_table1_real t3 = PAPER_ARM_TABLE1_R(9.8)*t2;
-    const paper_arm_table1_real ddq0 = ddq[0];
-    const paper_arm_table1_real ddq1 = ddq[1];
     const paper_arm_table1_real t4 = ddq0 + ddq1;
-    const paper_arm_table1_real dq0 = dq[0];
     const paper_arm_table1_real t5 = (dq0*dq0);
     const paper_arm_table1_real t6 = t3 - PAPER_ARM_TABLE1_R(0.191)*t5;
-    const paper_arm_table1_real q1 = q[1];
     const paper_arm_table1_real t7 = PAPER_ARM_TABLE1_SIN(q1);
     const paper_arm_table1_real t8 = PAPER_ARM_TABLE1_R(0.191)*ddq0 + t1;
     const paper_arm_table1_real t9 = PAPER_ARM_TABLE1_COS(q1);
     const paper_arm_table1_real t10 = t6*t7 - t8*t9;
-    const paper_arm_table1_real dq1 = dq[1];
     const paper_arm_table1_real t11 = dq0 + dq1;
     const paper_arm_table1_real t12 = (t11*t11);
     const paper_arm_table1_real t13 = t12*t7 - t4*t9;

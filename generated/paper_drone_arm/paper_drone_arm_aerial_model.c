@@ -32,8 +32,8 @@ static paper_drone_arm_real paper_drone_arm_sign(paper_drone_arm_real x)
 void paper_drone_arm_aerial_mass_matrix(const paper_drone_arm_real *q, paper_drone_arm_real *out)
 {
     const paper_drone_arm_real q7 = q[7];
-    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_COS(q7);
     const paper_drone_arm_real q8 = q[8];
+    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_COS(q7);
     const paper_drone_arm_real t1 = PAPER_DRONE_ARM_SIN(q8);
     const paper_drone_arm_real t2 = PAPER_DRONE_ARM_R(0.05740000000000001)*t1;
     const paper_drone_arm_real t3 = t0*t2;
@@ -154,22 +154,29 @@ void paper_drone_arm_aerial_mass_matrix(const paper_drone_arm_real *q, paper_dro
 
 void paper_drone_arm_aerial_nonlinear_effects(const paper_drone_arm_real *q, const paper_drone_arm_real *v, paper_drone_arm_real *out)
 {
+    const paper_drone_arm_real q3 = q[3];
+    const paper_drone_arm_real q4 = q[4];
+    const paper_drone_arm_real q5 = q[5];
+    const paper_drone_arm_real q6 = q[6];
     const paper_drone_arm_real q7 = q[7];
-    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_SIN(q7);
     const paper_drone_arm_real q8 = q[8];
+    const paper_drone_arm_real v0 = v[0];
+    const paper_drone_arm_real v1 = v[1];
+    const paper_drone_arm_real v2 = v[2];
+    const paper_drone_arm_real v3 = v[3];
+    const paper_drone_arm_real v4 = v[4];
+    const paper_drone_arm_real v5 = v[5];
+    const paper_drone_arm_real v6 = v[6];
+    const paper_drone_arm_real v7 = v[7];
+    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_SIN(q7);
     const paper_drone_arm_real t1 = PAPER_DRONE_ARM_SIN(q8);
     const paper_drone_arm_real t2 = PAPER_DRONE_ARM_COS(q7);
-    const paper_drone_arm_real v5 = v[5];
-    const paper_drone_arm_real v3 = v[3];
     const paper_drone_arm_real t3 = t0*v5 + t2*v3;
     const paper_drone_arm_real t4 = PAPER_DRONE_ARM_COS(q8);
     const paper_drone_arm_real t5 = t0*v3 - t2*v5;
     const paper_drone_arm_real t6 = t1*t3 + t4*t5;
     const paper_drone_arm_real t7 = (t6*t6);
-    const paper_drone_arm_real v4 = v[4];
-    const paper_drone_arm_real v6 = v[6];
     const paper_drone_arm_real t8 = v4 - v6;
-    const paper_drone_arm_real v7 = v[7];
     const paper_drone_arm_real t9 = -t8 + v7;
     const paper_drone_arm_real t10 = (t9*t9);
     const paper_drone_arm_real t11 = t10 + t7;
@@ -188,16 +195,10 @@ void paper_drone_arm_aerial_nonlinear_effects(const paper_drone_arm_real *q, con
     const paper_drone_arm_real t24 = PAPER_DRONE_ARM_R(0.033491)*t23;
     const paper_drone_arm_real t25 = t20 + t24;
     const paper_drone_arm_real t26 = t0*t19 - t2*t25;
-    const paper_drone_arm_real q5 = q[5];
     const paper_drone_arm_real t27 = PAPER_DRONE_ARM_R(2.0)*q5;
-    const paper_drone_arm_real q6 = q[6];
     const paper_drone_arm_real t28 = PAPER_DRONE_ARM_R(2.0)*q6;
-    const paper_drone_arm_real q3 = q[3];
-    const paper_drone_arm_real q4 = q[4];
     const paper_drone_arm_real t29 = q3*t27 - q4*t28;
     const paper_drone_arm_real t30 = PAPER_DRONE_ARM_R(9.8)*t29;
-    const paper_drone_arm_real v2 = v[2];
-    const paper_drone_arm_real v1 = v[1];
     const paper_drone_arm_real t31 = t30 - v1*v5 + v2*v4;
     const paper_drone_arm_real t32 = v3*v5;
     const paper_drone_arm_real t33 = PAPER_DRONE_ARM_R(1.846)*t31 - PAPER_DRONE_ARM_R(0.0173)*t32;
@@ -214,7 +215,6 @@ void paper_drone_arm_aerial_nonlinear_effects(const paper_drone_arm_real *q, con
     const paper_drone_arm_real t44 = t40 - t43;
     const paper_drone_arm_real t45 = q3*t28 + q4*t27;
     const paper_drone_arm_real t46 = PAPER_DRONE_ARM_R(9.8)*t45;
-    const paper_drone_arm_real v0 = v[0];
     const paper_drone_arm_real t47 = t46 + v0*v5 - v2*v3;
     const paper_drone_arm_real t48 = v4*v5;
     const paper_drone_arm_real t49 = PAPER_DRONE_ARM_R(1.846)*t47 - PAPER_DRONE_ARM_R(0.0173)*t48;
@@ -278,13 +278,19 @@ void paper_drone_arm_aerial_nonlinear_effects(const paper_drone_arm_real *q, con
 
 void paper_drone_arm_aerial_coriolis_matrix(const paper_drone_arm_real *q, const paper_drone_arm_real *v, paper_drone_arm_real *out)
 {
-    const paper_drone_arm_real v5 = v[5];
-    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_R(1.846)*v5;
-    const paper_drone_arm_real v4 = v[4];
-    const paper_drone_arm_real t1 = PAPER_DRONE_ARM_R(1.846)*v4;
     const paper_drone_arm_real q7 = q[7];
-    const paper_drone_arm_real t2 = PAPER_DRONE_ARM_COS(q7);
     const paper_drone_arm_real q8 = q[8];
+    const paper_drone_arm_real v0 = v[0];
+    const paper_drone_arm_real v1 = v[1];
+    const paper_drone_arm_real v2 = v[2];
+    const paper_drone_arm_real v3 = v[3];
+    const paper_drone_arm_real v4 = v[4];
+    const paper_drone_arm_real v5 = v[5];
+    const paper_drone_arm_real v6 = v[6];
+    const paper_drone_arm_real v7 = v[7];
+    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_R(1.846)*v5;
+    const paper_drone_arm_real t1 = PAPER_DRONE_ARM_R(1.846)*v4;
+    const paper_drone_arm_real t2 = PAPER_DRONE_ARM_COS(q7);
     const paper_drone_arm_real t3 = PAPER_DRONE_ARM_SIN(q8);
     const paper_drone_arm_real t4 = PAPER_DRONE_ARM_R(0.05740000000000001)*t3;
     const paper_drone_arm_real t5 = t2*t4;
@@ -295,11 +301,8 @@ void paper_drone_arm_aerial_coriolis_matrix(const paper_drone_arm_real *q, const
     const paper_drone_arm_real t10 = t5 + t6*t9;
     const paper_drone_arm_real t11 = t10 + PAPER_DRONE_ARM_R(-0.0173);
     const paper_drone_arm_real t12 = t11*v5;
-    const paper_drone_arm_real v2 = v[2];
     const paper_drone_arm_real t13 = PAPER_DRONE_ARM_R(1.846)*v2;
-    const paper_drone_arm_real v6 = v[6];
     const paper_drone_arm_real t14 = v4 - v6;
-    const paper_drone_arm_real v7 = v[7];
     const paper_drone_arm_real t15 = -t14 + v7;
     const paper_drone_arm_real t16 = PAPER_DRONE_ARM_R(0.05740000000000001)*t15;
     const paper_drone_arm_real t17 = t16*t3;
@@ -310,9 +313,7 @@ void paper_drone_arm_aerial_coriolis_matrix(const paper_drone_arm_real *q, const
     const paper_drone_arm_real t22 = t18 + t2*t21;
     const paper_drone_arm_real t23 = -t13 + t22;
     const paper_drone_arm_real t24 = t13 + t23;
-    const paper_drone_arm_real v1 = v[1];
     const paper_drone_arm_real t25 = PAPER_DRONE_ARM_R(1.846)*v1;
-    const paper_drone_arm_real v3 = v[3];
     const paper_drone_arm_real t26 = -t2*v5 + t6*v3;
     const paper_drone_arm_real t27 = PAPER_DRONE_ARM_R(0.033491)*t26;
     const paper_drone_arm_real t28 = t2*v3 + t6*v5;
@@ -333,7 +334,6 @@ void paper_drone_arm_aerial_coriolis_matrix(const paper_drone_arm_real *q, const
     const paper_drone_arm_real t43 = t40*v3;
     const paper_drone_arm_real t44 = -t12 + t43;
     const paper_drone_arm_real t45 = t11*v4;
-    const paper_drone_arm_real v0 = v[0];
     const paper_drone_arm_real t46 = PAPER_DRONE_ARM_R(1.846)*v0;
     const paper_drone_arm_real t47 = t17*t2;
     const paper_drone_arm_real t48 = t21*t6 - t47;
@@ -612,12 +612,14 @@ void paper_drone_arm_aerial_coriolis_matrix(const paper_drone_arm_real *q, const
 
 void paper_drone_arm_aerial_gravity(const paper_drone_arm_real *q, paper_drone_arm_real *out)
 {
-    const paper_drone_arm_real q5 = q[5];
-    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_R(2.0)*q5;
-    const paper_drone_arm_real q6 = q[6];
-    const paper_drone_arm_real t1 = PAPER_DRONE_ARM_R(2.0)*q6;
     const paper_drone_arm_real q3 = q[3];
     const paper_drone_arm_real q4 = q[4];
+    const paper_drone_arm_real q5 = q[5];
+    const paper_drone_arm_real q6 = q[6];
+    const paper_drone_arm_real q7 = q[7];
+    const paper_drone_arm_real q8 = q[8];
+    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_R(2.0)*q5;
+    const paper_drone_arm_real t1 = PAPER_DRONE_ARM_R(2.0)*q6;
     const paper_drone_arm_real t2 = q3*t0 - q4*t1;
     const paper_drone_arm_real t3 = PAPER_DRONE_ARM_R(9.8)*t2;
     const paper_drone_arm_real t4 = PAPER_DRONE_ARM_R(1.846)*t3;
@@ -627,9 +629,7 @@ void paper_drone_arm_aerial_gravity(const paper_drone_arm_real *q, paper_drone_a
     const paper_drone_arm_real t8 = PAPER_DRONE_ARM_R(2.0)*(q3*q3) + PAPER_DRONE_ARM_R(2.0)*(q4*q4) + PAPER_DRONE_ARM_R(-1.0);
     const paper_drone_arm_real t9 = PAPER_DRONE_ARM_R(9.8)*t8;
     const paper_drone_arm_real t10 = PAPER_DRONE_ARM_R(1.846)*t9;
-    const paper_drone_arm_real q7 = q[7];
     const paper_drone_arm_real t11 = PAPER_DRONE_ARM_SIN(q7);
-    const paper_drone_arm_real q8 = q[8];
     const paper_drone_arm_real t12 = PAPER_DRONE_ARM_COS(q8);
     const paper_drone_arm_real t13 = PAPER_DRONE_ARM_R(0.05740000000000001)*t12;
     const paper_drone_arm_real t14 = t13 + PAPER_DRONE_ARM_R(0.033491);
@@ -659,35 +659,47 @@ void paper_drone_arm_aerial_gravity(const paper_drone_arm_real *q, paper_drone_a
 
 void paper_drone_arm_aerial_inverse_dynamics(const paper_drone_arm_real *q, const paper_drone_arm_real *v, const paper_drone_arm_real *a, paper_drone_arm_real *out)
 {
+    const paper_drone_arm_real q3 = q[3];
+    const paper_drone_arm_real q4 = q[4];
+    const paper_drone_arm_real q5 = q[5];
+    const paper_drone_arm_real q6 = q[6];
     const paper_drone_arm_real q7 = q[7];
-    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_SIN(q7);
+    const paper_drone_arm_real q8 = q[8];
+    const paper_drone_arm_real v0 = v[0];
+    const paper_drone_arm_real v1 = v[1];
+    const paper_drone_arm_real v2 = v[2];
+    const paper_drone_arm_real v3 = v[3];
+    const paper_drone_arm_real v4 = v[4];
+    const paper_drone_arm_real v5 = v[5];
+    const paper_drone_arm_real v6 = v[6];
+    const paper_drone_arm_real v7 = v[7];
+    const paper_drone_arm_real a0 = a[0];
+    const paper_drone_arm_real a1 = a[1];
+    const paper_drone_arm_real a2 = a[2];
+    const paper_drone_arm_real a3 = a[3];
     const paper_drone_arm_real a4 = a[4];
+    const paper_drone_arm_real a5 = a[5];
     const paper_drone_arm_real a6 = a[6];
+    const paper_drone_arm_real a7 = a[7];
+    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_SIN(q7);
     const paper_drone_arm_real t1 = a4 - a6;
     const paper_drone_arm_real t2 = PAPER_DRONE_ARM_COS(q7);
-    const paper_drone_arm_real v5 = v[5];
-    const paper_drone_arm_real v3 = v[3];
     const paper_drone_arm_real t3 = t0*v5 + t2*v3;
     const paper_drone_arm_real t4 = t0*v3 - t2*v5;
     const paper_drone_arm_real t5 = t3*t4;
     const paper_drone_arm_real t6 = t1 + t5;
     const paper_drone_arm_real t7 = PAPER_DRONE_ARM_R(0.033491)*t6;
-    const paper_drone_arm_real q8 = q[8];
     const paper_drone_arm_real t8 = PAPER_DRONE_ARM_SIN(q8);
     const paper_drone_arm_real t9 = PAPER_DRONE_ARM_COS(q8);
     const paper_drone_arm_real t10 = t3*t8 + t4*t9;
     const paper_drone_arm_real t11 = (t10*t10);
-    const paper_drone_arm_real v4 = v[4];
-    const paper_drone_arm_real v6 = v[6];
     const paper_drone_arm_real t12 = v4 - v6;
-    const paper_drone_arm_real v7 = v[7];
     const paper_drone_arm_real t13 = -t12 + v7;
     const paper_drone_arm_real t14 = (t13*t13);
     const paper_drone_arm_real t15 = t11 + t14;
     const paper_drone_arm_real t16 = PAPER_DRONE_ARM_R(0.05740000000000001)*t15;
     const paper_drone_arm_real t17 = -t3*t9 + t4*t8;
     const paper_drone_arm_real t18 = t10*t17;
-    const paper_drone_arm_real a7 = a[7];
     const paper_drone_arm_real t19 = a7 - t1;
     const paper_drone_arm_real t20 = t18 + t19;
     const paper_drone_arm_real t21 = PAPER_DRONE_ARM_R(0.05740000000000001)*t20;
@@ -700,24 +712,15 @@ void paper_drone_arm_aerial_inverse_dynamics(const paper_drone_arm_real *q, cons
     const paper_drone_arm_real t28 = PAPER_DRONE_ARM_R(0.033491)*t27;
     const paper_drone_arm_real t29 = t24 + t28;
     const paper_drone_arm_real t30 = t0*t23 - t2*t29;
-    const paper_drone_arm_real q5 = q[5];
     const paper_drone_arm_real t31 = PAPER_DRONE_ARM_R(2.0)*q5;
-    const paper_drone_arm_real q6 = q[6];
     const paper_drone_arm_real t32 = PAPER_DRONE_ARM_R(2.0)*q6;
-    const paper_drone_arm_real q3 = q[3];
-    const paper_drone_arm_real q4 = q[4];
     const paper_drone_arm_real t33 = q3*t31 - q4*t32;
     const paper_drone_arm_real t34 = PAPER_DRONE_ARM_R(9.8)*t33;
-    const paper_drone_arm_real a0 = a[0];
-    const paper_drone_arm_real v2 = v[2];
-    const paper_drone_arm_real v1 = v[1];
     const paper_drone_arm_real t35 = a0 + t34 - v1*v5 + v2*v4;
     const paper_drone_arm_real t36 = v3*v5;
     const paper_drone_arm_real t37 = a4 + t36;
     const paper_drone_arm_real t38 = PAPER_DRONE_ARM_R(1.846)*t35 - PAPER_DRONE_ARM_R(0.0173)*t37;
     const paper_drone_arm_real t39 = t30 + t38;
-    const paper_drone_arm_real a3 = a[3];
-    const paper_drone_arm_real a5 = a[5];
     const paper_drone_arm_real t40 = a3*t0 - a5*t2 + t3*v6;
     const paper_drone_arm_real t41 = t12*t3;
     const paper_drone_arm_real t42 = t40 - t41;
@@ -730,8 +733,6 @@ void paper_drone_arm_aerial_inverse_dynamics(const paper_drone_arm_real *q, cons
     const paper_drone_arm_real t49 = t43 - t48;
     const paper_drone_arm_real t50 = q3*t32 + q4*t31;
     const paper_drone_arm_real t51 = PAPER_DRONE_ARM_R(9.8)*t50;
-    const paper_drone_arm_real a1 = a[1];
-    const paper_drone_arm_real v0 = v[0];
     const paper_drone_arm_real t52 = a1 + t51 + v0*v5 - v2*v3;
     const paper_drone_arm_real t53 = v4*v5;
     const paper_drone_arm_real t54 = a3 - t53;
@@ -740,7 +741,6 @@ void paper_drone_arm_aerial_inverse_dynamics(const paper_drone_arm_real *q, cons
     const paper_drone_arm_real t57 = t0*t29 + t2*t23;
     const paper_drone_arm_real t58 = PAPER_DRONE_ARM_R(2.0)*(q3*q3) + PAPER_DRONE_ARM_R(2.0)*(q4*q4) + PAPER_DRONE_ARM_R(-1.0);
     const paper_drone_arm_real t59 = PAPER_DRONE_ARM_R(9.8)*t58;
-    const paper_drone_arm_real a2 = a[2];
     const paper_drone_arm_real t60 = a2 - t59 - v0*v4 + v1*v3;
     const paper_drone_arm_real t61 = (v3*v3);
     const paper_drone_arm_real t62 = (v4*v4);
@@ -801,22 +801,37 @@ void paper_drone_arm_aerial_inverse_dynamics(const paper_drone_arm_real *q, cons
 
 void paper_drone_arm_aerial_forward_dynamics(const paper_drone_arm_real *q, const paper_drone_arm_real *v, const paper_drone_arm_real *tau, paper_drone_arm_real *out)
 {
+    const paper_drone_arm_real q3 = q[3];
+    const paper_drone_arm_real q4 = q[4];
+    const paper_drone_arm_real q5 = q[5];
+    const paper_drone_arm_real q6 = q[6];
     const paper_drone_arm_real q7 = q[7];
-    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_SIN(q7);
     const paper_drone_arm_real q8 = q[8];
+    const paper_drone_arm_real v0 = v[0];
+    const paper_drone_arm_real v1 = v[1];
+    const paper_drone_arm_real v2 = v[2];
+    const paper_drone_arm_real v3 = v[3];
+    const paper_drone_arm_real v4 = v[4];
+    const paper_drone_arm_real v5 = v[5];
+    const paper_drone_arm_real v6 = v[6];
+    const paper_drone_arm_real v7 = v[7];
+    const paper_drone_arm_real tau0 = tau[0];
+    const paper_drone_arm_real tau1 = tau[1];
+    const paper_drone_arm_real tau2 = tau[2];
+    const paper_drone_arm_real tau3 = tau[3];
+    const paper_drone_arm_real tau4 = tau[4];
+    const paper_drone_arm_real tau5 = tau[5];
+    const paper_drone_arm_real tau6 = tau[6];
+    const paper_drone_arm_real tau7 = tau[7];
+    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_SIN(q7);
     const paper_drone_arm_real t1 = PAPER_DRONE_ARM_SIN(q8);
     const paper_drone_arm_real t2 = PAPER_DRONE_ARM_COS(q7);
-    const paper_drone_arm_real v5 = v[5];
-    const paper_drone_arm_real v3 = v[3];
     const paper_drone_arm_real t3 = t0*v5 + t2*v3;
     const paper_drone_arm_real t4 = PAPER_DRONE_ARM_COS(q8);
     const paper_drone_arm_real t5 = t0*v3 - t2*v5;
     const paper_drone_arm_real t6 = t1*t3 + t4*t5;
     const paper_drone_arm_real t7 = (t6*t6);
-    const paper_drone_arm_real v4 = v[4];
-    const paper_drone_arm_real v6 = v[6];
     const paper_drone_arm_real t8 = v4 - v6;
-    const paper_drone_arm_real v7 = v[7];
     const paper_drone_arm_real t9 = -t8 + v7;
     const paper_drone_arm_real t10 = (t9*t9);
     const paper_drone_arm_real t11 = t10 + t7;
@@ -835,21 +850,14 @@ void paper_drone_arm_aerial_forward_dynamics(const paper_drone_arm_real *q, cons
     const paper_drone_arm_real t24 = PAPER_DRONE_ARM_R(0.033491)*t23;
     const paper_drone_arm_real t25 = t20 + t24;
     const paper_drone_arm_real t26 = t0*t19 - t2*t25;
-    const paper_drone_arm_real q5 = q[5];
     const paper_drone_arm_real t27 = PAPER_DRONE_ARM_R(2.0)*q5;
-    const paper_drone_arm_real q6 = q[6];
     const paper_drone_arm_real t28 = PAPER_DRONE_ARM_R(2.0)*q6;
-    const paper_drone_arm_real q3 = q[3];
-    const paper_drone_arm_real q4 = q[4];
     const paper_drone_arm_real t29 = q3*t27 - q4*t28;
     const paper_drone_arm_real t30 = PAPER_DRONE_ARM_R(9.8)*t29;
-    const paper_drone_arm_real v2 = v[2];
-    const paper_drone_arm_real v1 = v[1];
     const paper_drone_arm_real t31 = t30 - v1*v5 + v2*v4;
     const paper_drone_arm_real t32 = v3*v5;
     const paper_drone_arm_real t33 = PAPER_DRONE_ARM_R(1.846)*t31 - PAPER_DRONE_ARM_R(0.0173)*t32;
     const paper_drone_arm_real t34 = t26 + t33;
-    const paper_drone_arm_real tau0 = tau[0];
     const paper_drone_arm_real t35 = -t34 + tau0;
     const paper_drone_arm_real t36 = PAPER_DRONE_ARM_R(0.05740000000000001)*t1;
     const paper_drone_arm_real t37 = t2*t36;
@@ -880,14 +888,12 @@ void paper_drone_arm_aerial_forward_dynamics(const paper_drone_arm_real *q, cons
     const paper_drone_arm_real t62 = t0*t25 + t19*t2;
     const paper_drone_arm_real t63 = PAPER_DRONE_ARM_R(2.0)*(q3*q3) + PAPER_DRONE_ARM_R(2.0)*(q4*q4) + PAPER_DRONE_ARM_R(-1.0);
     const paper_drone_arm_real t64 = PAPER_DRONE_ARM_R(9.8)*t63;
-    const paper_drone_arm_real v0 = v[0];
     const paper_drone_arm_real t65 = t64 + v0*v4 - v1*v3;
     const paper_drone_arm_real t66 = (v3*v3);
     const paper_drone_arm_real t67 = (v4*v4);
     const paper_drone_arm_real t68 = t66 + t67;
     const paper_drone_arm_real t69 = PAPER_DRONE_ARM_R(1.846)*t65 - PAPER_DRONE_ARM_R(0.0173)*t68;
     const paper_drone_arm_real t70 = t62 + t69;
-    const paper_drone_arm_real tau2 = tau[2];
     const paper_drone_arm_real t71 = t70 + tau2;
     const paper_drone_arm_real t72 = t47*t71;
     const paper_drone_arm_real t73 = t31 - PAPER_DRONE_ARM_R(0.05)*t32;
@@ -902,14 +908,12 @@ void paper_drone_arm_aerial_forward_dynamics(const paper_drone_arm_real *q, cons
     const paper_drone_arm_real t82 = t5*t81 + PAPER_DRONE_ARM_R(0.033491)*t76;
     const paper_drone_arm_real t83 = t80 - t82;
     const paper_drone_arm_real t84 = PAPER_DRONE_ARM_R(0.002)*v6 + PAPER_DRONE_ARM_R(0.01)*paper_drone_arm_sign(v6);
-    const paper_drone_arm_real tau6 = tau[6];
     const paper_drone_arm_real t85 = t83 + t84 - tau6;
     const paper_drone_arm_real t86 = PAPER_DRONE_ARM_R(0.05)*t26 + t83;
     const paper_drone_arm_real t87 = PAPER_DRONE_ARM_R(0.060479133000000004)*v5;
     const paper_drone_arm_real t88 = PAPER_DRONE_ARM_R(0.041344133000000005)*v3;
     const paper_drone_arm_real t89 = PAPER_DRONE_ARM_R(0.0173)*t31 + t87*v3 - t88*v5;
     const paper_drone_arm_real t90 = t86 + t89;
-    const paper_drone_arm_real tau4 = tau[4];
     const paper_drone_arm_real t91 = t90 + tau4;
     const paper_drone_arm_real t92 = t35*t52 + t72 - t91;
     const paper_drone_arm_real t93 = t35*t41 - t59*t92 + t72 - t85;
@@ -927,7 +931,6 @@ void paper_drone_arm_aerial_forward_dynamics(const paper_drone_arm_real *q, cons
     const paper_drone_arm_real t105 = -t101*t102 + t103*t104 + t94*t95 + t98*t99 + PAPER_DRONE_ARM_R(-0.016880000000000003);
     const paper_drone_arm_real t106 = (PAPER_DRONE_ARM_R(1.0)/t105);
     const paper_drone_arm_real t107 = PAPER_DRONE_ARM_R(0.002)*v7 + PAPER_DRONE_ARM_R(0.01)*paper_drone_arm_sign(v7);
-    const paper_drone_arm_real tau7 = tau[7];
     const paper_drone_arm_real t108 = t107 + t79 - tau7;
     const paper_drone_arm_real t109 = -t102*t92 + t104*t93 - t108 + t35*t99 + t71*t95;
     const paper_drone_arm_real t110 = t106*t109;
@@ -950,7 +953,6 @@ void paper_drone_arm_aerial_forward_dynamics(const paper_drone_arm_real *q, cons
     const paper_drone_arm_real t127 = v4*v5;
     const paper_drone_arm_real t128 = PAPER_DRONE_ARM_R(1.846)*t126 - PAPER_DRONE_ARM_R(0.0173)*t127;
     const paper_drone_arm_real t129 = t123 + t128;
-    const paper_drone_arm_real tau1 = tau[1];
     const paper_drone_arm_real t130 = -t129 + tau1;
     const paper_drone_arm_real t131 = PAPER_DRONE_ARM_R(2.0)*(t1*t1) + PAPER_DRONE_ARM_R(-1.0);
     const paper_drone_arm_real t132 = PAPER_DRONE_ARM_R(0.006940000000000001)*t131;
@@ -992,7 +994,6 @@ void paper_drone_arm_aerial_forward_dynamics(const paper_drone_arm_real *q, cons
     const paper_drone_arm_real t168 = PAPER_DRONE_ARM_R(0.020865)*v4;
     const paper_drone_arm_real t169 = PAPER_DRONE_ARM_R(0.0173)*t126 - t168*v5 + t87*v4;
     const paper_drone_arm_real t170 = t167 + t169;
-    const paper_drone_arm_real tau3 = tau[3];
     const paper_drone_arm_real t171 = -t170 + tau3;
     const paper_drone_arm_real t172 = t130*t52 + t171;
     const paper_drone_arm_real t173 = t142*t145 + t143*t144;
@@ -1006,7 +1007,6 @@ void paper_drone_arm_aerial_forward_dynamics(const paper_drone_arm_real *q, cons
     const paper_drone_arm_real t181 = t0*t165 - t162*t2;
     const paper_drone_arm_real t182 = t168*v3 - t88*v4;
     const paper_drone_arm_real t183 = t181 - t182;
-    const paper_drone_arm_real tau5 = tau[5];
     const paper_drone_arm_real t184 = t183 + tau5;
     const paper_drone_arm_real t185 = t130*t47 - t172*t176 + t184;
     const paper_drone_arm_real t186 = t180*t185;
@@ -1025,9 +1025,21 @@ void paper_drone_arm_aerial_forward_dynamics(const paper_drone_arm_real *q, cons
 
 void paper_drone_arm_aerial_total_momentum(const paper_drone_arm_real *q, const paper_drone_arm_real *v, paper_drone_arm_real *out)
 {
+    const paper_drone_arm_real q3 = q[3];
+    const paper_drone_arm_real q4 = q[4];
+    const paper_drone_arm_real q5 = q[5];
+    const paper_drone_arm_real q6 = q[6];
     const paper_drone_arm_real q7 = q[7];
-    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_COS(q7);
     const paper_drone_arm_real q8 = q[8];
+    const paper_drone_arm_real v0 = v[0];
+    const paper_drone_arm_real v1 = v[1];
+    const paper_drone_arm_real v2 = v[2];
+    const paper_drone_arm_real v3 = v[3];
+    const paper_drone_arm_real v4 = v[4];
+    const paper_drone_arm_real v5 = v[5];
+    const paper_drone_arm_real v6 = v[6];
+    const paper_drone_arm_real v7 = v[7];
+    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_COS(q7);
     const paper_drone_arm_real t1 = PAPER_DRONE_ARM_SIN(q8);
     const paper_drone_arm_real t2 = PAPER_DRONE_ARM_R(0.05740000000000001)*t1;
     const paper_drone_arm_real t3 = t0*t2;
@@ -1038,34 +1050,22 @@ void paper_drone_arm_aerial_total_momentum(const paper_drone_arm_real *q, const 
     const paper_drone_arm_real t8 = t3 + t4*t7;
     const paper_drone_arm_real t9 = t8 + PAPER_DRONE_ARM_R(-0.0173);
     const paper_drone_arm_real t10 = t3 + t4*t6;
-    const paper_drone_arm_real v0 = v[0];
-    const paper_drone_arm_real v4 = v[4];
-    const paper_drone_arm_real v7 = v[7];
-    const paper_drone_arm_real v6 = v[6];
     const paper_drone_arm_real t11 = -t10*v7 - t8*v6 + t9*v4 + PAPER_DRONE_ARM_R(1.846)*v0;
-    const paper_drone_arm_real q4 = q[4];
     const paper_drone_arm_real t12 = PAPER_DRONE_ARM_R(2.0)*(q4*q4);
-    const paper_drone_arm_real q5 = q[5];
     const paper_drone_arm_real t13 = PAPER_DRONE_ARM_R(2.0)*(q5*q5) + PAPER_DRONE_ARM_R(-1.0);
     const paper_drone_arm_real t14 = t12 + t13;
     const paper_drone_arm_real t15 = t2*t4;
     const paper_drone_arm_real t16 = -t0*t7 + t15;
-    const paper_drone_arm_real v1 = v[1];
-    const paper_drone_arm_real v5 = v[5];
-    const paper_drone_arm_real v3 = v[3];
     const paper_drone_arm_real t17 = t16*v5 + t9*v3 - PAPER_DRONE_ARM_R(1.846)*v1;
     const paper_drone_arm_real t18 = PAPER_DRONE_ARM_R(2.0)*q4;
-    const paper_drone_arm_real q3 = q[3];
     const paper_drone_arm_real t19 = q3*t18;
     const paper_drone_arm_real t20 = PAPER_DRONE_ARM_R(2.0)*q5;
-    const paper_drone_arm_real q6 = q[6];
     const paper_drone_arm_real t21 = q6*t20;
     const paper_drone_arm_real t22 = t19 - t21;
     const paper_drone_arm_real t23 = q3*t20;
     const paper_drone_arm_real t24 = q6*t18;
     const paper_drone_arm_real t25 = t23 + t24;
     const paper_drone_arm_real t26 = -t0*t6 + t15;
-    const paper_drone_arm_real v2 = v[2];
     const paper_drone_arm_real t27 = t16*v4 - t16*v6 - t26*v7 + PAPER_DRONE_ARM_R(1.846)*v2;
     const paper_drone_arm_real t28 = t11*t14 + t17*t22 - t25*t27;
     const paper_drone_arm_real t29 = t19 + t21;
@@ -1132,18 +1132,21 @@ void paper_drone_arm_aerial_total_momentum(const paper_drone_arm_real *q, const 
 
 void paper_drone_arm_aerial_center_of_mass(const paper_drone_arm_real *q, paper_drone_arm_real *out)
 {
+    const paper_drone_arm_real q0 = q[0];
+    const paper_drone_arm_real q1 = q[1];
+    const paper_drone_arm_real q2 = q[2];
     const paper_drone_arm_real q3 = q[3];
-    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_R(2.0)*q3;
-    const paper_drone_arm_real q5 = q[5];
-    const paper_drone_arm_real t1 = q5*t0;
-    const paper_drone_arm_real q6 = q[6];
-    const paper_drone_arm_real t2 = PAPER_DRONE_ARM_R(2.0)*q6;
     const paper_drone_arm_real q4 = q[4];
+    const paper_drone_arm_real q5 = q[5];
+    const paper_drone_arm_real q6 = q[6];
+    const paper_drone_arm_real q7 = q[7];
+    const paper_drone_arm_real q8 = q[8];
+    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_R(2.0)*q3;
+    const paper_drone_arm_real t1 = q5*t0;
+    const paper_drone_arm_real t2 = PAPER_DRONE_ARM_R(2.0)*q6;
     const paper_drone_arm_real t3 = q4*t2;
     const paper_drone_arm_real t4 = t1 + t3;
-    const paper_drone_arm_real q7 = q[7];
     const paper_drone_arm_real t5 = PAPER_DRONE_ARM_SIN(q7);
-    const paper_drone_arm_real q8 = q[8];
     const paper_drone_arm_real t6 = PAPER_DRONE_ARM_COS(q8);
     const paper_drone_arm_real t7 = PAPER_DRONE_ARM_R(0.05740000000000001)*t6;
     const paper_drone_arm_real t8 = t7 + PAPER_DRONE_ARM_R(0.033491);
@@ -1157,15 +1160,12 @@ void paper_drone_arm_aerial_center_of_mass(const paper_drone_arm_real *q, paper_
     const paper_drone_arm_real t16 = PAPER_DRONE_ARM_R(0.5417118093174431)*t15;
     const paper_drone_arm_real t17 = PAPER_DRONE_ARM_R(2.0)*(q4*q4) + PAPER_DRONE_ARM_R(-1.0);
     const paper_drone_arm_real t18 = PAPER_DRONE_ARM_R(2.0)*(q5*q5) + t17;
-    const paper_drone_arm_real q0 = q[0];
     const paper_drone_arm_real t19 = q0 + t14*t4 + t16*t18;
     const paper_drone_arm_real t20 = q4*t0 + q5*t2;
     const paper_drone_arm_real t21 = -PAPER_DRONE_ARM_R(2.0)*q4*q5 + q6*t0;
-    const paper_drone_arm_real q1 = q[1];
     const paper_drone_arm_real t22 = -q1 + t14*t21 + t16*t20;
     const paper_drone_arm_real t23 = t1 - t3;
     const paper_drone_arm_real t24 = PAPER_DRONE_ARM_R(2.0)*(q3*q3) + t17;
-    const paper_drone_arm_real q2 = q[2];
     const paper_drone_arm_real t25 = -q2 + t14*t24 + t16*t23;
     out[0] = t19;
     out[1] = -t22;
@@ -1174,21 +1174,24 @@ void paper_drone_arm_aerial_center_of_mass(const paper_drone_arm_real *q, paper_
 
 void paper_drone_arm_aerial_end_effector_pose(const paper_drone_arm_real *q, paper_drone_arm_real *out)
 {
+    const paper_drone_arm_real q0 = q[0];
+    const paper_drone_arm_real q1 = q[1];
+    const paper_drone_arm_real q2 = q[2];
+    const paper_drone_arm_real q3 = q[3];
+    const paper_drone_arm_real q4 = q[4];
+    const paper_drone_arm_real q5 = q[5];
+    const paper_drone_arm_real q6 = q[6];
+    const paper_drone_arm_real q7 = q[7];
     const paper_drone_arm_real q8 = q[8];
     const paper_drone_arm_real t0 = PAPER_DRONE_ARM_SIN(q8);
-    const paper_drone_arm_real q7 = q[7];
     const paper_drone_arm_real t1 = PAPER_DRONE_ARM_SIN(q7);
-    const paper_drone_arm_real q4 = q[4];
     const paper_drone_arm_real t2 = PAPER_DRONE_ARM_R(2.0)*(q4*q4);
-    const paper_drone_arm_real q5 = q[5];
     const paper_drone_arm_real t3 = PAPER_DRONE_ARM_R(2.0)*(q5*q5) + PAPER_DRONE_ARM_R(-1.0);
     const paper_drone_arm_real t4 = t2 + t3;
     const paper_drone_arm_real t5 = PAPER_DRONE_ARM_COS(q7);
     const paper_drone_arm_real t6 = PAPER_DRONE_ARM_R(2.0)*q5;
-    const paper_drone_arm_real q3 = q[3];
     const paper_drone_arm_real t7 = q3*t6;
     const paper_drone_arm_real t8 = PAPER_DRONE_ARM_R(2.0)*q4;
-    const paper_drone_arm_real q6 = q[6];
     const paper_drone_arm_real t9 = q6*t8;
     const paper_drone_arm_real t10 = t7 + t9;
     const paper_drone_arm_real t11 = t1*t4 + t10*t5;
@@ -1201,7 +1204,6 @@ void paper_drone_arm_aerial_end_effector_pose(const paper_drone_arm_real *q, pap
     const paper_drone_arm_real t18 = t16 - t17;
     const paper_drone_arm_real t19 = PAPER_DRONE_ARM_R(0.113)*t1;
     const paper_drone_arm_real t20 = PAPER_DRONE_ARM_R(0.113)*t5;
-    const paper_drone_arm_real q0 = q[0];
     const paper_drone_arm_real t21 = q0 + t10*t19 - PAPER_DRONE_ARM_R(0.05)*t10 - t20*t4;
     const paper_drone_arm_real t22 = PAPER_DRONE_ARM_R(0.4)*t12;
     const paper_drone_arm_real t23 = PAPER_DRONE_ARM_R(0.4)*t0;
@@ -1216,7 +1218,6 @@ void paper_drone_arm_aerial_end_effector_pose(const paper_drone_arm_real *q, pap
     const paper_drone_arm_real t32 = t0*t30 - t12*t29;
     const paper_drone_arm_real t33 = PAPER_DRONE_ARM_R(2.0)*(q3*q3);
     const paper_drone_arm_real t34 = t3 + t33;
-    const paper_drone_arm_real q1 = q[1];
     const paper_drone_arm_real t35 = q1 - t19*t28 + t20*t25 + PAPER_DRONE_ARM_R(0.05)*t28;
     const paper_drone_arm_real t36 = t22*t30 + t23*t29 - t35;
     const paper_drone_arm_real t37 = t7 - t9;
@@ -1226,7 +1227,6 @@ void paper_drone_arm_aerial_end_effector_pose(const paper_drone_arm_real *q, pap
     const paper_drone_arm_real t41 = t0*t39 + t12*t40;
     const paper_drone_arm_real t42 = t0*t40 - t12*t39;
     const paper_drone_arm_real t43 = t26 + t27;
-    const paper_drone_arm_real q2 = q[2];
     const paper_drone_arm_real t44 = q2 - t19*t38 + t20*t37 + PAPER_DRONE_ARM_R(0.05)*t38;
     const paper_drone_arm_real t45 = t22*t40 + t23*t39 - t44;
     out[0] = t14;
@@ -1249,17 +1249,22 @@ void paper_drone_arm_aerial_end_effector_pose(const paper_drone_arm_real *q, pap
 
 void paper_drone_arm_aerial_jacobian(const paper_drone_arm_real *q, paper_drone_arm_real *out)
 {
+    const paper_drone_arm_real q0 = q[0];
+    const paper_drone_arm_real q1 = q[1];
+    const paper_drone_arm_real q2 = q[2];
+    const paper_drone_arm_real q3 = q[3];
     const paper_drone_arm_real q4 = q[4];
-    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_R(2.0)*(q4*q4);
     const paper_drone_arm_real q5 = q[5];
+    const paper_drone_arm_real q6 = q[6];
+    const paper_drone_arm_real q7 = q[7];
+    const paper_drone_arm_real q8 = q[8];
+    const paper_drone_arm_real t0 = PAPER_DRONE_ARM_R(2.0)*(q4*q4);
     const paper_drone_arm_real t1 = PAPER_DRONE_ARM_R(2.0)*(q5*q5) + PAPER_DRONE_ARM_R(-1.0);
     const paper_drone_arm_real t2 = t0 + t1;
     const paper_drone_arm_real t3 = -t2;
     const paper_drone_arm_real t4 = PAPER_DRONE_ARM_R(2.0)*q4;
-    const paper_drone_arm_real q3 = q[3];
     const paper_drone_arm_real t5 = q3*t4;
     const paper_drone_arm_real t6 = PAPER_DRONE_ARM_R(2.0)*q5;
-    const paper_drone_arm_real q6 = q[6];
     const paper_drone_arm_real t7 = q6*t6;
     const paper_drone_arm_real t8 = t5 - t7;
     const paper_drone_arm_real t9 = q3*t6;
@@ -1268,16 +1273,13 @@ void paper_drone_arm_aerial_jacobian(const paper_drone_arm_real *q, paper_drone_
     const paper_drone_arm_real t12 = t5 + t7;
     const paper_drone_arm_real t13 = PAPER_DRONE_ARM_R(2.0)*(q3*q3);
     const paper_drone_arm_real t14 = t0 + t13 + PAPER_DRONE_ARM_R(-1.0);
-    const paper_drone_arm_real q2 = q[2];
     const paper_drone_arm_real t15 = q2 + PAPER_DRONE_ARM_R(0.05)*t14;
     const paper_drone_arm_real t16 = -t10 + t9;
-    const paper_drone_arm_real q7 = q[7];
     const paper_drone_arm_real t17 = PAPER_DRONE_ARM_COS(q7);
     const paper_drone_arm_real t18 = PAPER_DRONE_ARM_R(0.113)*t17;
     const paper_drone_arm_real t19 = PAPER_DRONE_ARM_SIN(q7);
     const paper_drone_arm_real t20 = PAPER_DRONE_ARM_R(0.113)*t19;
     const paper_drone_arm_real t21 = -t14*t20 + t15 + t16*t18;
-    const paper_drone_arm_real q8 = q[8];
     const paper_drone_arm_real t22 = PAPER_DRONE_ARM_COS(q8);
     const paper_drone_arm_real t23 = PAPER_DRONE_ARM_R(0.4)*t22;
     const paper_drone_arm_real t24 = t14*t19 - t16*t17;
@@ -1289,7 +1291,6 @@ void paper_drone_arm_aerial_jacobian(const paper_drone_arm_real *q, paper_drone_
     const paper_drone_arm_real t30 = PAPER_DRONE_ARM_R(2.0)*q3*q6;
     const paper_drone_arm_real t31 = q4*t6;
     const paper_drone_arm_real t32 = t30 - t31;
-    const paper_drone_arm_real q1 = q[1];
     const paper_drone_arm_real t33 = q1 + PAPER_DRONE_ARM_R(0.05)*t32;
     const paper_drone_arm_real t34 = t12*t18 - t20*t32 + t33;
     const paper_drone_arm_real t35 = -t12*t17 + t19*t32;
@@ -1309,7 +1310,6 @@ void paper_drone_arm_aerial_jacobian(const paper_drone_arm_real *q, paper_drone_
     const paper_drone_arm_real t49 = t40*t47 + t41*t48;
     const paper_drone_arm_real t50 = -t40;
     const paper_drone_arm_real t51 = -t32;
-    const paper_drone_arm_real q0 = q[0];
     const paper_drone_arm_real t52 = q0 - PAPER_DRONE_ARM_R(0.05)*t11;
     const paper_drone_arm_real t53 = t11*t20 - t18*t2 + t52;
     const paper_drone_arm_real t54 = t11*t19 - t17*t2;
@@ -1412,15 +1412,15 @@ void paper_drone_arm_aerial_allocation_matrix(paper_drone_arm_real *out)
 
 void paper_drone_arm_aerial_allocation_inverse(const paper_drone_arm_real *wrench, paper_drone_arm_real *out)
 {
+    const paper_drone_arm_real wrench2 = wrench[2];
+    const paper_drone_arm_real wrench3 = wrench[3];
+    const paper_drone_arm_real wrench4 = wrench[4];
     const paper_drone_arm_real wrench5 = wrench[5];
     const paper_drone_arm_real t0 = PAPER_DRONE_ARM_R(15.625)*wrench5;
     const paper_drone_arm_real t1 = -t0;
-    const paper_drone_arm_real wrench4 = wrench[4];
     const paper_drone_arm_real t2 = PAPER_DRONE_ARM_R(1.414213524746191)*wrench4;
     const paper_drone_arm_real t3 = -t2;
-    const paper_drone_arm_real wrench2 = wrench[2];
     const paper_drone_arm_real t4 = PAPER_DRONE_ARM_R(0.25)*wrench2;
-    const paper_drone_arm_real wrench3 = wrench[3];
     const paper_drone_arm_real t5 = PAPER_DRONE_ARM_R(1.414213524746191)*wrench3;
     const paper_drone_arm_real t6 = t4 + t5;
     const paper_drone_arm_real t7 = t4 - t5;

@@ -475,6 +475,10 @@ void paper_drone_arm_fntsmc_leso_init(paper_drone_arm_fntsmc_leso_params *params
 
 void paper_drone_arm_fntsmc_leso_reset(const paper_drone_arm_fntsmc_leso_params *params, const paper_drone_arm_real *q, const paper_drone_arm_real *dq, paper_drone_arm_fntsmc_leso_state *state)
 {
+    const paper_drone_arm_real q0 = q[0];
+    const paper_drone_arm_real q1 = q[1];
+    const paper_drone_arm_real dq0 = dq[0];
+    const paper_drone_arm_real dq1 = dq[1];
     const paper_drone_arm_real p_dt_0 = params->dt;
     const paper_drone_arm_real p_wo_0 = params->wo[0];
     const paper_drone_arm_real t0 = PAPER_DRONE_ARM_EXP(-p_dt_0*p_wo_0);
@@ -484,10 +488,6 @@ void paper_drone_arm_fntsmc_leso_reset(const paper_drone_arm_fntsmc_leso_params 
     const paper_drone_arm_real p_wo_1 = params->wo[1];
     const paper_drone_arm_real t4 = PAPER_DRONE_ARM_EXP(-p_dt_0*p_wo_1);
     const paper_drone_arm_real t5 = PAPER_DRONE_ARM_R(1.0) - t4;
-    const paper_drone_arm_real q0 = q[0];
-    const paper_drone_arm_real q1 = q[1];
-    const paper_drone_arm_real dq0 = dq[0];
-    const paper_drone_arm_real dq1 = dq[1];
     state->z[0][0] = q0;
     state->z[0][1] = dq0;
     state->z[0][2] = PAPER_DRONE_ARM_R(0.0);
@@ -623,6 +623,10 @@ void paper_drone_arm_ladrc_init(paper_drone_arm_ladrc_params *params)
 
 void paper_drone_arm_ladrc_reset(const paper_drone_arm_ladrc_params *params, const paper_drone_arm_real *q, const paper_drone_arm_real *dq, paper_drone_arm_ladrc_state *state)
 {
+    const paper_drone_arm_real q0 = q[0];
+    const paper_drone_arm_real q1 = q[1];
+    const paper_drone_arm_real dq0 = dq[0];
+    const paper_drone_arm_real dq1 = dq[1];
     const paper_drone_arm_real p_dt_0 = params->dt;
     const paper_drone_arm_real p_wo_0 = params->wo[0];
     const paper_drone_arm_real t0 = PAPER_DRONE_ARM_EXP(-p_dt_0*p_wo_0);
@@ -642,10 +646,6 @@ void paper_drone_arm_ladrc_reset(const paper_drone_arm_ladrc_params *params, con
     const paper_drone_arm_real p_wc_1 = params->wc[1];
     const paper_drone_arm_real t11 = PAPER_DRONE_ARM_EXP(-p_dt_0*p_wc_1);
     const paper_drone_arm_real t12 = PAPER_DRONE_ARM_R(1.0) - t11;
-    const paper_drone_arm_real q0 = q[0];
-    const paper_drone_arm_real q1 = q[1];
-    const paper_drone_arm_real dq0 = dq[0];
-    const paper_drone_arm_real dq1 = dq[1];
     state->z[0][0] = q0;
     state->z[0][1] = dq0;
     state->z[0][2] = PAPER_DRONE_ARM_R(0.0);
@@ -775,16 +775,16 @@ void paper_drone_arm_computed_torque_reset(const paper_drone_arm_computed_torque
 
 void paper_drone_arm_computed_torque_step(const paper_drone_arm_computed_torque_params *params, paper_drone_arm_computed_torque_state *state, paper_drone_arm_real t, const paper_drone_arm_real *q, const paper_drone_arm_real *dq, const paper_drone_arm_real *qr, const paper_drone_arm_real *dqr, const paper_drone_arm_real *ddqr, paper_drone_arm_real *tau)
 {
-    const paper_drone_arm_real ddqr0 = ddqr[0];
-    const paper_drone_arm_real ddqr1 = ddqr[1];
-    const paper_drone_arm_real dq0 = dq[0];
-    const paper_drone_arm_real dq1 = dq[1];
-    const paper_drone_arm_real dqr0 = dqr[0];
-    const paper_drone_arm_real dqr1 = dqr[1];
     const paper_drone_arm_real q0 = q[0];
     const paper_drone_arm_real q1 = q[1];
+    const paper_drone_arm_real dq0 = dq[0];
+    const paper_drone_arm_real dq1 = dq[1];
     const paper_drone_arm_real qr0 = qr[0];
     const paper_drone_arm_real qr1 = qr[1];
+    const paper_drone_arm_real dqr0 = dqr[0];
+    const paper_drone_arm_real dqr1 = dqr[1];
+    const paper_drone_arm_real ddqr0 = ddqr[0];
+    const paper_drone_arm_real ddqr1 = ddqr[1];
     const int t0 = isfinite((ddqr0 - ddqr0) + (ddqr1 - ddqr1) + (dq0 - dq0) + (dq1 - dq1) + (dqr0 - dqr0) + (dqr1 - dqr1) + (q0 - q0) + (q1 - q1) + (qr0 - qr0) + (qr1 - qr1) + (t - t));
     const int32_t s_faults_0 = state->faults;
     state->faults = ((!t0 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);
@@ -852,16 +852,16 @@ void paper_drone_arm_pd_gravity_reset(const paper_drone_arm_pd_gravity_params *p
 
 void paper_drone_arm_pd_gravity_step(const paper_drone_arm_pd_gravity_params *params, paper_drone_arm_pd_gravity_state *state, paper_drone_arm_real t, const paper_drone_arm_real *q, const paper_drone_arm_real *dq, const paper_drone_arm_real *qr, const paper_drone_arm_real *dqr, const paper_drone_arm_real *ddqr, paper_drone_arm_real *tau)
 {
-    const paper_drone_arm_real ddqr0 = ddqr[0];
-    const paper_drone_arm_real ddqr1 = ddqr[1];
-    const paper_drone_arm_real dq0 = dq[0];
-    const paper_drone_arm_real dq1 = dq[1];
-    const paper_drone_arm_real dqr0 = dqr[0];
-    const paper_drone_arm_real dqr1 = dqr[1];
     const paper_drone_arm_real q0 = q[0];
     const paper_drone_arm_real q1 = q[1];
+    const paper_drone_arm_real dq0 = dq[0];
+    const paper_drone_arm_real dq1 = dq[1];
     const paper_drone_arm_real qr0 = qr[0];
     const paper_drone_arm_real qr1 = qr[1];
+    const paper_drone_arm_real dqr0 = dqr[0];
+    const paper_drone_arm_real dqr1 = dqr[1];
+    const paper_drone_arm_real ddqr0 = ddqr[0];
+    const paper_drone_arm_real ddqr1 = ddqr[1];
     const int t0 = isfinite((ddqr0 - ddqr0) + (ddqr1 - ddqr1) + (dq0 - dq0) + (dq1 - dq1) + (dqr0 - dqr0) + (dqr1 - dqr1) + (q0 - q0) + (q1 - q1) + (qr0 - qr0) + (qr1 - qr1) + (t - t));
     const int32_t s_faults_0 = state->faults;
     state->faults = ((!t0 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);

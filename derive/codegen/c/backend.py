@@ -94,15 +94,13 @@ def function_context(name: str, program: Program, c: CPrinter, prefix: str | Non
 
 def _body(unpack, temporaries, program: Program, assignments) -> list[str]:
     """The function's statements in an order that keeps few values live (a Cortex-M4 has 32
-    float registers, and whatever lives across a libm call is spilled): each input element
-    is read right before its first use, and each element of an in-place struct (a
-    controller's state) is written as soon as its value is known, so that the old and new
-    weights of an adaptive law are not all live at once.  What the order must keep: a
-    state element is read before it is written, and the plain array inputs (which may
-    point anywhere) are read before the first write; other outputs are written last, as
-    the temporaries never read memory."""
+    float registers, and whatever lives across a libm call is spilled): the plain array
+    inputs (which may point anywhere) are read first, as before any write; each struct
+    field (a controller's parameters and state) is read right before its first use, and
+    each element of an in-place struct (the state) is written as soon as its value is
+    known, so that the old and new weights of an adaptive law are not all live at once.
+    A state element is read before it is written; other outputs are written last."""
     loads = {u["symbol"]: f"const {u['c_type']} {u['symbol']} = {u['access']};" for u in unpack}
-    arrays = [u["symbol"] for u in unpack if not u["in_struct"]]
     element_load = {u["access"]: u["symbol"] for u in unpack}
     position = {t["symbol"]: k for k, t in enumerate(temporaries)}
     body = []
@@ -113,10 +111,10 @@ def _body(unpack, temporaries, program: Program, assignments) -> list[str]:
                 body.append(loads.pop(name))
 
     def write(a):
-        load(arrays)
         load([element_load.get(a["access"])])
         load(n.name for n in symbols_in(sp.sympify(a["expr"])))
         body.append(f"{a['access']} = {a['c']};")
+    load([u["symbol"] for u in unpack if not u["in_struct"]])
     ready = [[] for _ in range(len(temporaries) + 1)]     # in-place writes after temporary k - 1
     for a in assignments:
         if a["in_place"]:
