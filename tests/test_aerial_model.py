@@ -14,7 +14,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from support.aerial_reference import AerialReference
-from support.harness import ROOT, CModule, Generated, relative_error
+from support.harness import ALL_ROBOT_FILES, ROOT, CModule, Generated, relative_error
 from talon_robotics.derive.codegen.render import render_module, write_files
 from talon_robotics.derive.input.platform import allocation_matrix
 from talon_robotics.derive.input.robot import DEFAULT_ROBOT, load_robot
@@ -37,13 +37,15 @@ def derive_aerial_only(path, folder) -> Generated:
 
 
 @pytest.fixture(scope="module")
-def aerial(tmp_path_factory):
-    """Robot file -> (Generated, Python module, C module, Pinocchio reference), once each."""
+def aerial(tmp_path_factory, generated_robots):
+    """Robot file -> (Generated, Python module, C module, Pinocchio reference), once each.
+    A shipped robot is conftest's, derived whole once per session (other modules use it)."""
     cache = {}
 
     def get(path):
         if path not in cache:
-            generated = derive_aerial_only(path, tmp_path_factory.mktemp(f"{path.stem}_aerial"))
+            generated = generated_robots(path) if path in ALL_ROBOT_FILES else \
+                derive_aerial_only(path, tmp_path_factory.mktemp(f"{path.stem}_aerial"))
             python = import_by_path(generated.folder / f"{generated.name}_aerial_model.py",
                                     f"{generated.name}_aerial_model")
             cache[path] = (generated, python, CModule(generated, "aerial_model"),

@@ -140,7 +140,7 @@ def test_energy_is_conserved_in_frictionless_free_motion(path, tmp_path):
     robot = load_robot(path)
     frictionless = dataclasses.replace(robot, joints=tuple(
         dataclasses.replace(j, friction=Friction()) for j in robot.joints))
-    model = generate(frictionless, tmp_path).python()
+    model = generate(frictionless, tmp_path, controllers=()).python()      # the model alone: all it needs
     n = robot.dof
     q0, dq0 = states(n, count=1, seed=11)[0]
 
