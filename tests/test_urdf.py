@@ -50,12 +50,14 @@ def erd_path(key) -> Path:
 
 @pytest.fixture(scope="module")
 def erd_generated(tmp_path_factory):
+    """key -> Generated: the model alone (these tests read nothing else; the controllers of a
+    URDF arm are derived by test_urdf_floating's whole-pipeline `derive --floating`)."""
     cache = {}
 
     def get(key):
         if key not in cache:
             robot = load_urdf(erd_path(key), tip=ERD_ROBOTS[key][1])
-            cache[key] = generate(robot, tmp_path_factory.mktemp(key))
+            cache[key] = generate(robot, tmp_path_factory.mktemp(key), controllers=())
         return cache[key]
     return get
 
