@@ -11,13 +11,13 @@ rad), the plant being the generated forward dynamics under RK4 with the torque h
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from support.harness import ROOT, CModule, import_by_path
 from support.reference import PinocchioReference
+from talon_robotics.derive import cli as derive_cli
 from talon_robotics.derive.control import gains, registry
 from talon_robotics.derive.control.law import COUNT_MAX
 from talon_robotics.derive.input.robot import DEFAULT_ROBOT, load_robot
@@ -157,35 +157,38 @@ def test_warning_threshold_is_3x():
     assert "3.0x above diag(M^-1) max 200 (joint 1)" in lines[1]
 
 
-def derive(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "talon_robotics.derive", *map(str, args)], cwd=cwd,
-                          capture_output=True, text=True)
+def derive(capsys, *args):
+    """The `derive` command's main in this process (the command as a process, its exit status
+    and streams, is test_robot_file's test_cli_subprocess_exit_status): status, stdout, stderr."""
+    status = derive_cli.main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return SimpleNamespace(returncode=status, stdout=out, stderr=err)
 
 
-def test_cli_prints_the_warning_and_honours_controllers(tmp_path):
-    done = derive(DEFAULT_ROBOT, "--controllers", "computed_torque,pd_gravity", "--out", tmp_path / "o", cwd=tmp_path)
+def test_cli_prints_the_warning_and_honours_controllers(tmp_path, capsys):
+    done = derive(capsys, DEFAULT_ROBOT, "--controllers", "computed_torque,pd_gravity", "--out", tmp_path / "o")
     assert done.returncode == 0, done.stderr
     assert "derive: warning:" not in done.stderr    # the laws with an input gain were not asked for
     control = import_by_path(tmp_path / "o" / "paper_arm_control.py", "paper_arm_control_subset")
     assert list(control.LAWS) == ["computed_torque", "pd_gravity"]
     assert set(control.GAIN_SETS["robot"]) == {"computed_torque", "pd_gravity"}
-    done = derive(DEFAULT_ROBOT, "--controllers", "ladrc", "--out", tmp_path / "p", cwd=tmp_path)
+    done = derive(capsys, DEFAULT_ROBOT, "--controllers", "ladrc", "--out", tmp_path / "p")
     warnings = [line for line in done.stderr.splitlines() if line.startswith("derive: warning: ")]
     assert done.returncode == 0 and len(warnings) == 1 and "ladrc b0 = 60" in warnings[0], done.stderr
 
 
 @pytest.mark.parametrize("names, hint", [("computed_torqe", "did you mean 'computed_torque'?"),
                                          ("ladrc,pid", "unknown controller 'pid'"), (",", "no controller")])
-def test_cli_unknown_controller_is_one_line_exit_2_nothing_written(tmp_path, names, hint):
-    done = derive(DEFAULT_ROBOT, "--controllers", names, "--out", tmp_path / "o", cwd=tmp_path)
+def test_cli_unknown_controller_is_one_line_exit_2_nothing_written(tmp_path, names, hint, capsys):
+    done = derive(capsys, DEFAULT_ROBOT, "--controllers", names, "--out", tmp_path / "o")
     assert done.returncode == 2 and done.stdout == ""
     assert done.stderr.count("\n") == 1 and done.stderr.startswith("derive: error: --controllers: "), done.stderr
     assert hint in done.stderr
     assert not (tmp_path / "o").exists()
 
 
-def test_cli_out_with_several_robots_writes_each_into_its_folder(tmp_path):
-    done = derive("--out", tmp_path / "all", "--controllers", "pd_gravity", "-q", cwd=tmp_path)
+def test_cli_out_with_several_robots_writes_each_into_its_folder(tmp_path, capsys):
+    done = derive(capsys, "--out", tmp_path / "all", "--controllers", "pd_gravity", "-q")
     assert done.returncode == 0, done.stderr
     for name in ("paper_arm", "paper_arm_table1"):
         assert (tmp_path / "all" / name / f"{name}_model.py").is_file()
