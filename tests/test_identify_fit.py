@@ -3,6 +3,7 @@ paper arm along optimised excitations: noise-free it recovers the robot file's b
 with 0.15 N m torque noise its standard deviations are honest and a held-out trajectory's
 torques are predicted at the noise level; bad logs are one clear error."""
 import json
+import sys
 
 import numpy as np
 import pytest
@@ -75,7 +76,7 @@ def test_noisy_log_sigma_is_honest_and_predicts_held_out_torques(model, trajecto
 def test_without_cvxpy_the_json_is_still_written(model, trajectories, tmp_path, monkeypatch, capsys):
     """identified.yaml needs the SDP; without cvxpy the fit still writes identified.json and the
     report, and says why in one line."""
-    monkeypatch.setattr(identify.consistent, "cp", None)     # as where `import cvxpy` failed
+    monkeypatch.setitem(sys.modules, "cvxpy", None)     # `import cvxpy` raises ImportError
     path = write_log(tmp_path / "log.csv", log_of(model, trajectories[0], periods=1))
     assert identify.main(["fit", "paper_arm", "--log", str(path), "--out", str(tmp_path / "out")]) == 0
     assert "identify: identified.yaml not written: cvxpy is not installed" in capsys.readouterr().out

@@ -38,10 +38,16 @@ import yaml
 
 from ... import fields
 
-try:
-    import cvxpy as cp
-except ImportError:       # identified.json and the report do without (the `identify` extra)
-    cp = None
+
+def cvxpy():
+    """cvxpy, imported where an SDP is built: its import takes about 2 s, which `identify
+    --version`, `identify plan` and a fit without the `identify` extra do without (without
+    it identified.json and the report are still written)."""
+    try:
+        import cvxpy as cp
+    except ImportError:
+        raise ConsistencyError("cvxpy is not installed (pip install 'talon-robotics[identify]')") from None
+    return cp
 
 #: The chi-square the prior may spend beyond the best consistent fit: 0.01, a tenth of a sigma.
 SLACK = 0.01
@@ -104,6 +110,7 @@ def prior_links(spec: dict) -> tuple[list, np.ndarray]:
 def prior_distance(J, prior: np.ndarray):
     """|T (J - J0) T|_F^2 / m0^2 (cvxpy): the deviation from the robot file's link in its own
     scales; a link without mass (or without extent) is measured by |J0|_F instead."""
+    cp = cvxpy()
     mass, extent = prior[3, 3], np.trace(prior[:3, :3])
     if mass > 0 and extent > 0:
         length = np.sqrt(extent / mass)
@@ -129,8 +136,7 @@ def definition_matrix(definitions_json: Path, n: int) -> np.ndarray:
 
 def solve(result: dict, spec: dict, D: np.ndarray) -> dict:
     """The SDP: per link its pseudo-inertia (the payload excluded), and the friction."""
-    if cp is None:
-        raise ConsistencyError("cvxpy is not installed (pip install 'talon-robotics[identify]')")
+    cp = cvxpy()
     n = len(spec["joints"])
     priors, payload = prior_links(spec)
     beta_hat = np.asarray(result["beta"])
@@ -161,7 +167,7 @@ def solve(result: dict, spec: dict, D: np.ndarray) -> dict:
 def solved(problem) -> float:
     """Clarabel at the tight tolerances, else at its defaults; "optimal_inaccurate" is accepted
     (and reported in identified.json).  Returns the optimal value."""
-    failure = ""
+    cp, failure = cvxpy(), ""
     for options in (TOLERANCES, {}):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)

@@ -25,7 +25,6 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.signal import butter, filtfilt
 
 #: simulate's timeseries columns that are not part of a log (the reference, the error).
 SIMULATE_COLUMNS = ("qr", "e")
@@ -150,6 +149,9 @@ def moving(dq: np.ndarray, min_speed: float, reach: int) -> np.ndarray:
 def differentiated(log: dict, step: float, cutoff: float) -> dict:
     """q, dq, ddq, tau through the zero-phase low-pass; dq and ddq by central differences of
     the filtered q (or the filtered logged dq)."""
+    # imported here: 1-2 s of import that `identify plan` and `--version` do without
+    from scipy.signal import butter, filtfilt
+
     b, a = butter(FILTER_ORDER, cutoff / (0.5 / step))
 
     def low_pass(x):
