@@ -83,10 +83,17 @@ def grid_ratios(law: ControlLaw, d: int, nodes: int) -> list:
     from the reset: q = exp(-2 kappa h^2), the ratio of successive ratios along a run, and
     q^(nodes//2) = exp(-2 (nodes//2) kappa h^2), the ratio of the second run's first ratio to
     the first run's (kappa = d/(2 b^2), h the spacing of the centres)."""
+    *_, kappa, spacing = grid(law, d, nodes)
+    kappa_h2 = kappa * spacing ** 2
+    return [sp.exp(-2 * kappa_h2), sp.exp(-2 * (nodes // 2) * kappa_h2)]
+
+
+def grid(law: ControlLaw, d: int, nodes: int) -> tuple:
+    """The layer's centres and width as the step and the reset both use them: centre_min,
+    centre_max, the width b, kappa = d/(2 b^2) and the spacing h of the centres."""
     p = law.param
     low, high, b = p("centre_min")[0], p("centre_max")[0], p("rbf_width")[0]
-    kappa_h2 = sp.Rational(d, 2) / b ** 2 * ((high - low) / (nodes - 1)) ** 2
-    return [sp.exp(-2 * kappa_h2), sp.exp(-2 * (nodes // 2) * kappa_h2)]
+    return low, high, b, sp.Rational(d, 2) / b ** 2, (high - low) / (nodes - 1)
 
 
 def rbf_network(law: ControlLaw, g, e, de, n: int, nodes: int):
@@ -116,13 +123,12 @@ def diagonal_gaussians(law: ControlLaw, g, x, nodes: int, ratios) -> list:
     holds them in its state): the step q of the ratios, and q^(nodes//2), which turns the
     upper run's first ratio into the lower run's.  Node j is offset k = nodes-1-j when m is
     above the midpoint, and k = j below it (docs/controllers.md, "BFASMC-NN's RBF layer")."""
-    p = law.param
-    low, high, b = p("centre_min")[0], p("centre_max")[0], p("rbf_width")[0]
     d = len(x)
+    low, high, b, kappa, spacing = grid(law, d, nodes)
     mean = g.let(sp.Add(*x) / d)
     common = g.let(sp.Add(*[(xk - mean) ** 2 for xk in x]) / (2 * b ** 2))   # |x - m 1|^2 / 2b^2
-    kappa = g.let(sp.Rational(d, 2) / b ** 2)
-    half, spacing = g.let((high - low) / 2), g.let((high - low) / (nodes - 1))
+    kappa = g.let(kappa)
+    half, spacing = g.let((high - low) / 2), g.let(spacing)
     above = g.let(mean - (low + high) / 2)
     nu = g.let(sp.Abs(above))
     step, jump = ratios

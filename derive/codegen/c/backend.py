@@ -85,7 +85,6 @@ def function_context(name: str, program: Program, c: CPrinter, prefix: str | Non
         "c_parameters": ", ".join(params) or "void",
         "unused_inputs": [a.name for a in spec.inputs if a.name not in used_inputs
                           and a.name not in output_names],
-        "unpack": unpack,
         "temporaries": temporaries,
         "assignments": assignments,
         "body": _body(unpack, temporaries, program, assignments),
