@@ -69,7 +69,9 @@ class RunningError:
     order (operations) * u < 1e-3 for these programs, which SECOND_ORDER_MARGIN covers.
     """
 
-    LIBM_ULPS = 2             # glibc lists at most 1-2 ulp for sinf, cosf, acosf, atan2f
+    # glibc lists at most 1-2 ulp for sinf, cosf, acosf, atan2f; the generated C's own sin, cos
+    # and exp are within 2 (tests/test_elementary.py)
+    LIBM_ULPS = 2
 
     def __init__(self, u: float = 0.0):
         self.u, self.libm = u, 2 * self.LIBM_ULPS * u

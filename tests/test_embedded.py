@@ -129,7 +129,11 @@ class ControlRunningError(RunningError):
     """RunningError with the control laws' extra nodes: a Piecewise takes the branch its
     conditions select on the double values (the float build takes the same branch unless a
     condition sits within rounding of its boundary: asserted by the caller's agreement), exp
-    powf and tanh as libm functions (LIBM_ULPS, like sin and cos) and Abs as the exact function it is."""
+    and powf as libm functions (LIBM_ULPS, like sin and cos), tanh with TANH_ULPS (the
+    generated C's own tanh, e / (e + 2), is within 3 ulp: tests/test_elementary.py) and Abs as
+    the exact function it is."""
+
+    TANH_ULPS = 3
 
     def __call__(self, expr, env):
         if isinstance(expr, (sp.logic.boolalg.Boolean, sp.core.relational.Relational)) and not expr.is_Symbol:
@@ -154,7 +158,7 @@ class ControlRunningError(RunningError):
         if isinstance(expr, sp.tanh):
             x, e = self(expr.args[0], env)
             v = np.tanh(x)
-            return v, e * (1 - v * v) + self.libm * np.abs(v)
+            return v, e * (1 - v * v) + 2 * self.TANH_ULPS * self.u * np.abs(v)
         if isinstance(expr, sp.exp):
             x, e = self(expr.args[0], env)
             v = np.exp(x)
@@ -316,7 +320,10 @@ def test_stateful_float_torques_within_the_float_error_bound_along_the_first_ste
     params, inputs = plan.params["paper"][law], loop_inputs(plan, double)
     fields, double_states, double_tau = step_along(python_control(plan.robot), law, params, inputs)
     float_fields, float_states, float_tau = step_along(float_control, law, params, inputs)
-    assert float_fields == fields and np.array_equal(double_tau, double.command), "the Python step is the loop's"
+    # the Python step is the loop's, to rounding: the loop's C has its own exp and tanh
+    # (docs/elementary-functions.md), the Python libm's
+    assert float_fields == fields
+    np.testing.assert_allclose(double_tau, double.command, rtol=1e-12, atol=1e-14)
     values = {**inputs, "params": np.tile(closed_loop_c.flatten(params), (steps, 1)), "state": double_states}
     errors = rounding(values)
     errors["state"] += np.abs(float_states - double_states)

@@ -11,25 +11,182 @@
 /* Literals and libm calls in the precision of paper_arm_real: a float build never promotes. */
 #ifdef PAPER_ARM_USE_FLOAT
 #define PAPER_ARM_R(x) x##F
-#define PAPER_ARM_COS cosf
-#define PAPER_ARM_EXP expf
 #define PAPER_ARM_FABS fabsf
 #define PAPER_ARM_FMAX fmaxf
 #define PAPER_ARM_FMIN fminf
 #define PAPER_ARM_POW powf
-#define PAPER_ARM_SIN sinf
 #define PAPER_ARM_SQRT sqrtf
-#define PAPER_ARM_TANH tanhf
 #else
 #define PAPER_ARM_R(x) x
-#define PAPER_ARM_COS cos
-#define PAPER_ARM_EXP exp
 #define PAPER_ARM_FABS fabs
 #define PAPER_ARM_FMAX fmax
 #define PAPER_ARM_FMIN fmin
 #define PAPER_ARM_POW pow
-#define PAPER_ARM_SIN sin
 #define PAPER_ARM_SQRT sqrt
+#endif
+
+#include <float.h>
+#include <stdint.h>
+
+/* sin, cos, exp and tanh inlined, without libm on their fast path (see the
+   project's docs/elementary-functions.md); -DPAPER_ARM_USE_LIBM calls libm instead. */
+#if !defined(PAPER_ARM_USE_LIBM) && !defined(__FAST_MATH__) && defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD == 0
+#define PAPER_ARM_COS paper_arm_cos
+#define PAPER_ARM_EXP paper_arm_exp
+#define PAPER_ARM_SIN paper_arm_sin
+#define PAPER_ARM_TANH paper_arm_tanh
+#ifdef PAPER_ARM_USE_FLOAT
+/* sin(x + shift pi/2) for |x| < 200.0F (else a value to discard): x - k pi/2 with
+   k = round(2x/pi), both kernels, and a select on k + shift by bits, not branches, so
+   that sin(x) and cos(x) of one x share everything up to the select. */
+static inline float paper_arm_sin_shifted(float x, uint32_t shift)
+{
+    union { float value; uint32_t bits; } s, c, v;
+    const float xr = (fabsf(x) < 200.0F) ? x : 0.0F;
+    const float k = (xr*0x1.45f306p-1F + 0x1.8p+23F) - 0x1.8p+23F;
+    const uint32_t quadrant = (uint32_t)(int32_t)k + shift;
+    const float r = (((xr - k*0x1.92p+0F) - k*0x1.fb4p-12F) - k*0x1.444p-24F) - k*0x1.68c234p-39F;
+    const float z = r*r;
+    const uint32_t odd = (uint32_t)0 - (uint32_t)(quadrant & 1U);
+    s.value = r + r*z*(-0x1.555556p-3F + z*(0x1.111112p-7F + z*(-0x1.a01a02p-13F + z*(0x1.71de3ap-19F))));
+    c.value = (0x1p+0F - 0x1p-1F*z) + z*z*(0x1.555556p-5F + z*(-0x1.6c16c2p-10F + z*(0x1.a01a02p-16F + z*(-0x1.27e4fcp-22F))));
+    v.bits = ((s.bits & ~odd) | (c.bits & odd)) ^ ((uint32_t)(quadrant & 2U) << 30);
+    return v.value;
+}
+
+static inline float paper_arm_sin(float x)
+{
+    const float fast = paper_arm_sin_shifted(x, 0U);
+    return (fabsf(x) < 200.0F) ? fast : sinf(x);
+}
+
+static inline float paper_arm_cos(float x)
+{
+    const float fast = paper_arm_sin_shifted(x, 1U);
+    return (fabsf(x) < 200.0F) ? fast : cosf(x);
+}
+
+/* r = x - k ln 2 with k = round(x / ln 2), and 2^k in *scale (|x| < 87.0F). */
+static inline float paper_arm_reduce_ln2(float x, float *scale)
+{
+    union { float value; uint32_t bits; } pow2;
+    const float k = (x*0x1.715476p+0F + 0x1.8p+23F) - 0x1.8p+23F;
+    pow2.bits = (uint32_t)((int)k + 127) << 23;
+    *scale = pow2.value;
+    return (x - k*0x1.62ep-1F) - k*0x1.0bfbe8p-15F;
+}
+
+/* exp(r) - 1 for |r| <= ln2/2. */
+static inline float paper_arm_expm1_kernel(float r)
+{
+    return r + r*r*(0x1p-1F + r*(0x1.555556p-3F + r*(0x1.555556p-5F + r*(0x1.111112p-7F + r*(0x1.6c16c2p-10F + r*(0x1.a01a02p-13F))))));
+}
+
+static inline float paper_arm_exp(float x)
+{
+    float scale, r;
+    if (!(fabsf(x) < 87.0F)) {
+        return expf(x);
+    }
+    r = paper_arm_reduce_ln2(x, &scale);
+    return scale*(0x1p+0F + paper_arm_expm1_kernel(r));
+}
+
+/* tanh |x| = e / (e + 2) with e = exp(2|x|) - 1 = 2^k (exp(r) - 1) + (2^k - 1),
+   which has no cancellation, so small arguments keep their relative accuracy. */
+static inline float paper_arm_tanh(float x)
+{
+    const float a = fabsf(x);
+    float scale, r, e;
+    if (!(a < 9.1F)) {      /* tanh rounds to +-1 there; NaN stays NaN */
+        return isnan(x) ? x : ((x < 0.0F) ? -0x1p+0F : 0x1p+0F);
+    }
+    r = paper_arm_reduce_ln2(a + a, &scale);
+    e = scale*paper_arm_expm1_kernel(r) + (scale - 0x1p+0F);
+    e = e/(e + 0x1p+1F);
+    return (x < 0.0F) ? -e : ((x > 0.0F) ? e : x);   /* tanh(-0) = -0 */
+}
+#else
+/* sin(x + shift pi/2) for |x| < 1.0e5 (else a value to discard): x - k pi/2 with
+   k = round(2x/pi), both kernels, and a select on k + shift by bits, not branches, so
+   that sin(x) and cos(x) of one x share everything up to the select. */
+static inline double paper_arm_sin_shifted(double x, uint32_t shift)
+{
+    union { double value; uint64_t bits; } s, c, v;
+    const double xr = (fabs(x) < 1.0e5) ? x : 0.0;
+    const double k = (xr*0x1.45f306dc9c883p-1 + 0x1.8p+52) - 0x1.8p+52;
+    const uint32_t quadrant = (uint32_t)(int32_t)k + shift;
+    const double r = ((xr - k*0x1.921fb544p+0) - k*0x1.0b4611a6p-34) - k*0x1.3198a2e037073p-69;
+    const double z = r*r;
+    const uint64_t odd = (uint64_t)0 - (uint64_t)(quadrant & 1U);
+    s.value = r + r*z*(-0x1.5555555555555p-3 + z*(0x1.1111111111111p-7 + z*(-0x1.a01a01a01a01ap-13 + z*(0x1.71de3a556c734p-19 + z*(-0x1.ae64567f544e4p-26 + z*(0x1.6124613a86d09p-33 + z*(-0x1.ae7f3e733b81fp-41 + z*(0x1.952c77030ad4ap-49))))))));
+    c.value = (0x1p+0 - 0x1p-1*z) + z*z*(0x1.5555555555555p-5 + z*(-0x1.6c16c16c16c17p-10 + z*(0x1.a01a01a01a01ap-16 + z*(-0x1.27e4fb7789f5cp-22 + z*(0x1.1eed8eff8d898p-29 + z*(-0x1.93974a8c07c9dp-37 + z*(0x1.ae7f3e733b81fp-45)))))));
+    v.bits = ((s.bits & ~odd) | (c.bits & odd)) ^ ((uint64_t)(quadrant & 2U) << 62);
+    return v.value;
+}
+
+static inline double paper_arm_sin(double x)
+{
+    const double fast = paper_arm_sin_shifted(x, 0U);
+    return (fabs(x) < 1.0e5) ? fast : sin(x);
+}
+
+static inline double paper_arm_cos(double x)
+{
+    const double fast = paper_arm_sin_shifted(x, 1U);
+    return (fabs(x) < 1.0e5) ? fast : cos(x);
+}
+
+/* r = x - k ln 2 with k = round(x / ln 2), and 2^k in *scale (|x| < 708.0). */
+static inline double paper_arm_reduce_ln2(double x, double *scale)
+{
+    union { double value; uint64_t bits; } pow2;
+    const double k = (x*0x1.71547652b82fep+0 + 0x1.8p+52) - 0x1.8p+52;
+    pow2.bits = (uint64_t)((int)k + 1023) << 52;
+    *scale = pow2.value;
+    return (x - k*0x1.62e42fefp-1) - k*0x1.473de6af278edp-34;
+}
+
+/* exp(r) - 1 for |r| <= ln2/2. */
+static inline double paper_arm_expm1_kernel(double r)
+{
+    return r + r*r*(0x1p-1 + r*(0x1.5555555555555p-3 + r*(0x1.5555555555555p-5 + r*(0x1.1111111111111p-7 + r*(0x1.6c16c16c16c17p-10 + r*(0x1.a01a01a01a01ap-13 + r*(0x1.a01a01a01a01ap-16 + r*(0x1.71de3a556c734p-19 + r*(0x1.27e4fb7789f5cp-22 + r*(0x1.ae64567f544e4p-26 + r*(0x1.1eed8eff8d898p-29 + r*(0x1.6124613a86d09p-33))))))))))));
+}
+
+static inline double paper_arm_exp(double x)
+{
+    double scale, r;
+    if (!(fabs(x) < 708.0)) {
+        return exp(x);
+    }
+    r = paper_arm_reduce_ln2(x, &scale);
+    return scale*(0x1p+0 + paper_arm_expm1_kernel(r));
+}
+
+/* tanh |x| = e / (e + 2) with e = exp(2|x|) - 1 = 2^k (exp(r) - 1) + (2^k - 1),
+   which has no cancellation, so small arguments keep their relative accuracy. */
+static inline double paper_arm_tanh(double x)
+{
+    const double a = fabs(x);
+    double scale, r, e;
+    if (!(a < 19.1)) {      /* tanh rounds to +-1 there; NaN stays NaN */
+        return isnan(x) ? x : ((x < 0.0) ? -0x1p+0 : 0x1p+0);
+    }
+    r = paper_arm_reduce_ln2(a + a, &scale);
+    e = scale*paper_arm_expm1_kernel(r) + (scale - 0x1p+0);
+    e = e/(e + 0x1p+1);
+    return (x < 0.0) ? -e : ((x > 0.0) ? e : x);   /* tanh(-0) = -0 */
+}
+#endif
+#elif defined(PAPER_ARM_USE_FLOAT)
+#define PAPER_ARM_COS cosf
+#define PAPER_ARM_EXP expf
+#define PAPER_ARM_SIN sinf
+#define PAPER_ARM_TANH tanhf
+#else
+#define PAPER_ARM_COS cos
+#define PAPER_ARM_EXP exp
+#define PAPER_ARM_SIN sin
 #define PAPER_ARM_TANH tanh
 #endif
 
@@ -159,10 +316,6 @@ void paper_arm_bfasmc_nn_step(const paper_arm_bfasmc_nn_params *params, paper_ar
     const paper_arm_real dqr1 = dqr[1];
     const paper_arm_real ddqr0 = ddqr[0];
     const paper_arm_real ddqr1 = ddqr[1];
-    const paper_arm_real s_rbf_ratios_0 = state->rbf_ratios[0];
-    state->rbf_ratios[0] = s_rbf_ratios_0;
-    const paper_arm_real s_rbf_ratios_1 = state->rbf_ratios[1];
-    state->rbf_ratios[1] = s_rbf_ratios_1;
     const int t0 = isfinite((ddqr0 - ddqr0) + (ddqr1 - ddqr1) + (dq0 - dq0) + (dq1 - dq1) + (dqr0 - dqr0) + (dqr1 - dqr1) + (q0 - q0) + (q1 - q1) + (qr0 - qr0) + (qr1 - qr1) + (t - t));
     const int32_t s_faults_0 = state->faults;
     state->faults = ((!t0 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);
@@ -220,10 +373,12 @@ void paper_arm_bfasmc_nn_step(const paper_arm_bfasmc_nn_params *params, paper_ar
     const int t33 = t29 <= PAPER_ARM_R(0.0);
     const paper_arm_real t34 = (PAPER_ARM_R(0.05263157894736842))*p_centre_max_0 - PAPER_ARM_R(0.05263157894736842)*p_centre_min_0;
     const paper_arm_real t35 = PAPER_ARM_EXP(-t25*t34*(-PAPER_ARM_R(2.0)*t28 + PAPER_ARM_R(2.0)*t30 + t34));
+    const paper_arm_real s_rbf_ratios_1 = state->rbf_ratios[1];
     const paper_arm_real t36 = s_rbf_ratios_1*t35;
     const paper_arm_real t37 = -t28 + t30 + PAPER_ARM_R(10.0)*t34;
     const paper_arm_real t38 = PAPER_ARM_EXP(-t24 - t25*(t37*t37));
     const paper_arm_real t39 = t36*t38;
+    const paper_arm_real s_rbf_ratios_0 = state->rbf_ratios[0];
     const paper_arm_real t40 = s_rbf_ratios_0*t36;
     const paper_arm_real t41 = t39*t40;
     const paper_arm_real t42 = s_rbf_ratios_0*t40;
@@ -521,27 +676,17 @@ void paper_arm_fntsmc_leso_step(const paper_arm_fntsmc_leso_params *params, pape
     const paper_arm_real dqr1 = dqr[1];
     const paper_arm_real ddqr0 = ddqr[0];
     const paper_arm_real ddqr1 = ddqr[1];
-    const paper_arm_real s_eso_gains_0 = state->eso_gains[0][0];
-    state->eso_gains[0][0] = s_eso_gains_0;
-    const paper_arm_real s_eso_gains_1 = state->eso_gains[0][1];
-    state->eso_gains[0][1] = s_eso_gains_1;
-    const paper_arm_real s_eso_gains_2 = state->eso_gains[0][2];
-    state->eso_gains[0][2] = s_eso_gains_2;
-    const paper_arm_real s_eso_gains_3 = state->eso_gains[1][0];
-    state->eso_gains[1][0] = s_eso_gains_3;
-    const paper_arm_real s_eso_gains_4 = state->eso_gains[1][1];
-    state->eso_gains[1][1] = s_eso_gains_4;
-    const paper_arm_real s_eso_gains_5 = state->eso_gains[1][2];
-    state->eso_gains[1][2] = s_eso_gains_5;
     const int t0 = isfinite((ddqr0 - ddqr0) + (ddqr1 - ddqr1) + (dq0 - dq0) + (dq1 - dq1) + (dqr0 - dqr0) + (dqr1 - dqr1) + (q0 - q0) + (q1 - q1) + (qr0 - qr0) + (qr1 - qr1) + (t - t));
     const int32_t s_faults_0 = state->faults;
     state->faults = ((!t0 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);
     const paper_arm_real s_z_0 = state->z[0][0];
     const paper_arm_real t1 = q0 - s_z_0;
+    const paper_arm_real s_eso_gains_0 = state->eso_gains[0][0];
     const paper_arm_real t2 = s_eso_gains_0*t1 + s_z_0;
     const paper_arm_real p_dt_0 = params->dt;
     const paper_arm_real t3 = (PAPER_ARM_R(0.5))*(p_dt_0*p_dt_0);
     const paper_arm_real s_z_2 = state->z[0][2];
+    const paper_arm_real s_eso_gains_2 = state->eso_gains[0][2];
     const paper_arm_real t4 = s_eso_gains_2*t1 + s_z_2;
     state->z[0][2] = ((t0) ? t4 : s_z_2);
     const paper_arm_real s_f_hat_0 = state->f_hat[0];
@@ -549,6 +694,7 @@ void paper_arm_fntsmc_leso_step(const paper_arm_fntsmc_leso_params *params, pape
     const paper_arm_real p_eso_velocity_0 = params->eso_velocity;
     const int t5 = p_eso_velocity_0 > PAPER_ARM_R(0.5);
     const paper_arm_real s_z_1 = state->z[0][1];
+    const paper_arm_real s_eso_gains_1 = state->eso_gains[0][1];
     const paper_arm_real t6 = s_eso_gains_1*t1 + s_z_1;
     const paper_arm_real t7 = ((t5) ? -dqr0 + t6 : dq0 - dqr0);
     const paper_arm_real t8 = paper_arm_sign(t7);
@@ -570,13 +716,16 @@ void paper_arm_fntsmc_leso_step(const paper_arm_fntsmc_leso_params *params, pape
     state->z[0][1] = ((t0) ? p_dt_0*t13 + p_dt_0*t4 + t6 : s_z_1);
     const paper_arm_real s_z_3 = state->z[1][0];
     const paper_arm_real t14 = q1 - s_z_3;
+    const paper_arm_real s_eso_gains_3 = state->eso_gains[1][0];
     const paper_arm_real t15 = s_eso_gains_3*t14 + s_z_3;
     const paper_arm_real s_z_5 = state->z[1][2];
+    const paper_arm_real s_eso_gains_5 = state->eso_gains[1][2];
     const paper_arm_real t16 = s_eso_gains_5*t14 + s_z_5;
     state->z[1][2] = ((t0) ? t16 : s_z_5);
     const paper_arm_real s_f_hat_1 = state->f_hat[1];
     state->f_hat[1] = ((t0) ? t16 : s_f_hat_1);
     const paper_arm_real s_z_4 = state->z[1][1];
+    const paper_arm_real s_eso_gains_4 = state->eso_gains[1][1];
     const paper_arm_real t17 = s_eso_gains_4*t14 + s_z_4;
     const paper_arm_real t18 = ((t5) ? -dqr1 + t17 : dq1 - dqr1);
     const paper_arm_real t19 = paper_arm_sign(t18);
@@ -681,44 +830,29 @@ void paper_arm_ladrc_step(const paper_arm_ladrc_params *params, paper_arm_ladrc_
     const paper_arm_real dqr1 = dqr[1];
     const paper_arm_real ddqr0 = ddqr[0];
     const paper_arm_real ddqr1 = ddqr[1];
-    const paper_arm_real s_eso_gains_0 = state->eso_gains[0][0];
-    state->eso_gains[0][0] = s_eso_gains_0;
-    const paper_arm_real s_eso_gains_1 = state->eso_gains[0][1];
-    state->eso_gains[0][1] = s_eso_gains_1;
-    const paper_arm_real s_eso_gains_2 = state->eso_gains[0][2];
-    state->eso_gains[0][2] = s_eso_gains_2;
-    const paper_arm_real s_eso_gains_3 = state->eso_gains[1][0];
-    state->eso_gains[1][0] = s_eso_gains_3;
-    const paper_arm_real s_eso_gains_4 = state->eso_gains[1][1];
-    state->eso_gains[1][1] = s_eso_gains_4;
-    const paper_arm_real s_eso_gains_5 = state->eso_gains[1][2];
-    state->eso_gains[1][2] = s_eso_gains_5;
-    const paper_arm_real s_pd_gains_0 = state->pd_gains[0][0];
-    state->pd_gains[0][0] = s_pd_gains_0;
-    const paper_arm_real s_pd_gains_1 = state->pd_gains[0][1];
-    state->pd_gains[0][1] = s_pd_gains_1;
-    const paper_arm_real s_pd_gains_2 = state->pd_gains[1][0];
-    state->pd_gains[1][0] = s_pd_gains_2;
-    const paper_arm_real s_pd_gains_3 = state->pd_gains[1][1];
-    state->pd_gains[1][1] = s_pd_gains_3;
     const int t0 = isfinite((ddqr0 - ddqr0) + (ddqr1 - ddqr1) + (dq0 - dq0) + (dq1 - dq1) + (dqr0 - dqr0) + (dqr1 - dqr1) + (q0 - q0) + (q1 - q1) + (qr0 - qr0) + (qr1 - qr1) + (t - t));
     const int32_t s_faults_0 = state->faults;
     state->faults = ((!t0 && s_faults_0 < 2147483647) ? s_faults_0 + 1 : s_faults_0);
     const paper_arm_real s_z_0 = state->z[0][0];
     const paper_arm_real t1 = q0 - s_z_0;
+    const paper_arm_real s_eso_gains_0 = state->eso_gains[0][0];
     const paper_arm_real t2 = s_eso_gains_0*t1 + s_z_0;
     const paper_arm_real p_dt_0 = params->dt;
     const paper_arm_real t3 = (PAPER_ARM_R(0.5))*(p_dt_0*p_dt_0);
     const paper_arm_real s_z_2 = state->z[0][2];
+    const paper_arm_real s_eso_gains_2 = state->eso_gains[0][2];
     const paper_arm_real t4 = s_eso_gains_2*t1 + s_z_2;
     state->z[0][2] = ((t0) ? t4 : s_z_2);
     const paper_arm_real s_f_hat_0 = state->f_hat[0];
     state->f_hat[0] = ((t0) ? t4 : s_f_hat_0);
     const paper_arm_real s_z_1 = state->z[0][1];
+    const paper_arm_real s_eso_gains_1 = state->eso_gains[0][1];
     const paper_arm_real t5 = s_eso_gains_1*t1 + s_z_1;
     const paper_arm_real p_setpoint_form_0 = params->setpoint_form;
     const int t6 = p_setpoint_form_0 > PAPER_ARM_R(0.5);
     const paper_arm_real p_b0_0 = params->b0[0];
+    const paper_arm_real s_pd_gains_0 = state->pd_gains[0][0];
+    const paper_arm_real s_pd_gains_1 = state->pd_gains[0][1];
     const paper_arm_real t7 = (ddqr0 + s_pd_gains_0*(qr0 - t2) + s_pd_gains_1*(-t5 + ((t6) ? PAPER_ARM_R(0.0) : dqr0)) - t4)/p_b0_0;
     const paper_arm_real p_tau_max_0 = params->tau_max[0];
     const paper_arm_real t8 = ((p_tau_max_0 <= t7) ? p_tau_max_0 : ((p_tau_max_0 > -t7) ? t7 : -p_tau_max_0));
@@ -727,15 +861,20 @@ void paper_arm_ladrc_step(const paper_arm_ladrc_params *params, paper_arm_ladrc_
     state->z[0][1] = ((t0) ? p_dt_0*t4 + p_dt_0*t9 + t5 : s_z_1);
     const paper_arm_real s_z_3 = state->z[1][0];
     const paper_arm_real t10 = q1 - s_z_3;
+    const paper_arm_real s_eso_gains_3 = state->eso_gains[1][0];
     const paper_arm_real t11 = s_eso_gains_3*t10 + s_z_3;
     const paper_arm_real s_z_5 = state->z[1][2];
+    const paper_arm_real s_eso_gains_5 = state->eso_gains[1][2];
     const paper_arm_real t12 = s_eso_gains_5*t10 + s_z_5;
     state->z[1][2] = ((t0) ? t12 : s_z_5);
     const paper_arm_real s_f_hat_1 = state->f_hat[1];
     state->f_hat[1] = ((t0) ? t12 : s_f_hat_1);
     const paper_arm_real s_z_4 = state->z[1][1];
+    const paper_arm_real s_eso_gains_4 = state->eso_gains[1][1];
     const paper_arm_real t13 = s_eso_gains_4*t10 + s_z_4;
     const paper_arm_real p_b0_1 = params->b0[1];
+    const paper_arm_real s_pd_gains_2 = state->pd_gains[1][0];
+    const paper_arm_real s_pd_gains_3 = state->pd_gains[1][1];
     const paper_arm_real t14 = (ddqr1 + s_pd_gains_2*(qr1 - t11) + s_pd_gains_3*(-t13 + ((t6) ? PAPER_ARM_R(0.0) : dqr1)) - t12)/p_b0_1;
     const paper_arm_real p_tau_max_1 = params->tau_max[1];
     const paper_arm_real t15 = ((p_tau_max_1 <= t14) ? p_tau_max_1 : ((p_tau_max_1 > -t14) ? t14 : -p_tau_max_1));

@@ -13,20 +13,93 @@
 #define PAPER_ARM_R(x) x##F
 #define PAPER_ARM_ACOS acosf
 #define PAPER_ARM_ATAN2 atan2f
-#define PAPER_ARM_COS cosf
 #define PAPER_ARM_FMAX fmaxf
 #define PAPER_ARM_FMIN fminf
-#define PAPER_ARM_SIN sinf
 #define PAPER_ARM_SQRT sqrtf
 #else
 #define PAPER_ARM_R(x) x
 #define PAPER_ARM_ACOS acos
 #define PAPER_ARM_ATAN2 atan2
-#define PAPER_ARM_COS cos
 #define PAPER_ARM_FMAX fmax
 #define PAPER_ARM_FMIN fmin
-#define PAPER_ARM_SIN sin
 #define PAPER_ARM_SQRT sqrt
+#endif
+
+#include <float.h>
+#include <stdint.h>
+
+/* sin, cos, exp and tanh inlined, without libm on their fast path (see the
+   project's docs/elementary-functions.md); -DPAPER_ARM_USE_LIBM calls libm instead. */
+#if !defined(PAPER_ARM_USE_LIBM) && !defined(__FAST_MATH__) && defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD == 0
+#define PAPER_ARM_COS paper_arm_cos
+#define PAPER_ARM_SIN paper_arm_sin
+#ifdef PAPER_ARM_USE_FLOAT
+/* sin(x + shift pi/2) for |x| < 200.0F (else a value to discard): x - k pi/2 with
+   k = round(2x/pi), both kernels, and a select on k + shift by bits, not branches, so
+   that sin(x) and cos(x) of one x share everything up to the select. */
+static inline float paper_arm_sin_shifted(float x, uint32_t shift)
+{
+    union { float value; uint32_t bits; } s, c, v;
+    const float xr = (fabsf(x) < 200.0F) ? x : 0.0F;
+    const float k = (xr*0x1.45f306p-1F + 0x1.8p+23F) - 0x1.8p+23F;
+    const uint32_t quadrant = (uint32_t)(int32_t)k + shift;
+    const float r = (((xr - k*0x1.92p+0F) - k*0x1.fb4p-12F) - k*0x1.444p-24F) - k*0x1.68c234p-39F;
+    const float z = r*r;
+    const uint32_t odd = (uint32_t)0 - (uint32_t)(quadrant & 1U);
+    s.value = r + r*z*(-0x1.555556p-3F + z*(0x1.111112p-7F + z*(-0x1.a01a02p-13F + z*(0x1.71de3ap-19F))));
+    c.value = (0x1p+0F - 0x1p-1F*z) + z*z*(0x1.555556p-5F + z*(-0x1.6c16c2p-10F + z*(0x1.a01a02p-16F + z*(-0x1.27e4fcp-22F))));
+    v.bits = ((s.bits & ~odd) | (c.bits & odd)) ^ ((uint32_t)(quadrant & 2U) << 30);
+    return v.value;
+}
+
+static inline float paper_arm_sin(float x)
+{
+    const float fast = paper_arm_sin_shifted(x, 0U);
+    return (fabsf(x) < 200.0F) ? fast : sinf(x);
+}
+
+static inline float paper_arm_cos(float x)
+{
+    const float fast = paper_arm_sin_shifted(x, 1U);
+    return (fabsf(x) < 200.0F) ? fast : cosf(x);
+}
+#else
+/* sin(x + shift pi/2) for |x| < 1.0e5 (else a value to discard): x - k pi/2 with
+   k = round(2x/pi), both kernels, and a select on k + shift by bits, not branches, so
+   that sin(x) and cos(x) of one x share everything up to the select. */
+static inline double paper_arm_sin_shifted(double x, uint32_t shift)
+{
+    union { double value; uint64_t bits; } s, c, v;
+    const double xr = (fabs(x) < 1.0e5) ? x : 0.0;
+    const double k = (xr*0x1.45f306dc9c883p-1 + 0x1.8p+52) - 0x1.8p+52;
+    const uint32_t quadrant = (uint32_t)(int32_t)k + shift;
+    const double r = ((xr - k*0x1.921fb544p+0) - k*0x1.0b4611a6p-34) - k*0x1.3198a2e037073p-69;
+    const double z = r*r;
+    const uint64_t odd = (uint64_t)0 - (uint64_t)(quadrant & 1U);
+    s.value = r + r*z*(-0x1.5555555555555p-3 + z*(0x1.1111111111111p-7 + z*(-0x1.a01a01a01a01ap-13 + z*(0x1.71de3a556c734p-19 + z*(-0x1.ae64567f544e4p-26 + z*(0x1.6124613a86d09p-33 + z*(-0x1.ae7f3e733b81fp-41 + z*(0x1.952c77030ad4ap-49))))))));
+    c.value = (0x1p+0 - 0x1p-1*z) + z*z*(0x1.5555555555555p-5 + z*(-0x1.6c16c16c16c17p-10 + z*(0x1.a01a01a01a01ap-16 + z*(-0x1.27e4fb7789f5cp-22 + z*(0x1.1eed8eff8d898p-29 + z*(-0x1.93974a8c07c9dp-37 + z*(0x1.ae7f3e733b81fp-45)))))));
+    v.bits = ((s.bits & ~odd) | (c.bits & odd)) ^ ((uint64_t)(quadrant & 2U) << 62);
+    return v.value;
+}
+
+static inline double paper_arm_sin(double x)
+{
+    const double fast = paper_arm_sin_shifted(x, 0U);
+    return (fabs(x) < 1.0e5) ? fast : sin(x);
+}
+
+static inline double paper_arm_cos(double x)
+{
+    const double fast = paper_arm_sin_shifted(x, 1U);
+    return (fabs(x) < 1.0e5) ? fast : cos(x);
+}
+#endif
+#elif defined(PAPER_ARM_USE_FLOAT)
+#define PAPER_ARM_COS cosf
+#define PAPER_ARM_SIN sinf
+#else
+#define PAPER_ARM_COS cos
+#define PAPER_ARM_SIN sin
 #endif
 
 /* sign(x) with sign(0) = 0 (and sign(NaN) = 0). */

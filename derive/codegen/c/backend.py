@@ -8,6 +8,7 @@ from sympy.logic.boolalg import Boolean
 from ..module import Module, describe, free_names, uses, wrap
 from ..printing import integer_temporaries, is_integer_valued
 from ..program import Program, symbols_in
+from . import elementary
 from .printer import CPrinter
 
 TEMPLATES = (("c/header.jinja", ".h", "C header"), ("c/source.jinja", ".c", "C source"))
@@ -98,7 +99,8 @@ def _body(unpack, temporaries, program: Program, assignments) -> list[str]:
     field (a controller's parameters and state) is read right before its first use, and
     each element of an in-place struct (the state) is written as soon as its value is
     known, so that the old and new weights of an adaptive law are not all live at once.
-    A state element is read before it is written; other outputs are written last."""
+    A state element is read before it is written, and not written at all when its next value
+    is itself (the held terms); other outputs are written last."""
     loads = {u["symbol"]: f"const {u['c_type']} {u['symbol']} = {u['access']};" for u in unpack}
     element_load = {u["access"]: u["symbol"] for u in unpack}
     position = {t["symbol"]: k for k, t in enumerate(temporaries)}
@@ -110,6 +112,8 @@ def _body(unpack, temporaries, program: Program, assignments) -> list[str]:
                 body.append(loads.pop(name))
 
     def write(a):
+        if a["in_place"] and str(a["expr"]) == element_load.get(a["access"]):
+            return      # a held state element: in place, its next value is already there
         load([element_load.get(a["access"])])
         load(n.name for n in symbols_in(sp.sympify(a["expr"])))
         body.append(f"{a['access']} = {a['c']};")
@@ -158,13 +162,15 @@ def context(module: Module) -> dict:
               for p in programs for a in p.spec.outputs if not a.fields and a.shape != ()]
     code = "\n".join(t["c"] for f in functions for t in f["temporaries"]) + "\n".join(
         a["c"] for f in functions for a in f["assignments"])
-    # only the libm macros the code uses: unused macros are warnings for some firmware builds
-    math_functions = [(m, m.lower()) for m in sorted(set(CPrinter.FUNCTIONS.values()) | {"POW", "FMIN", "FMAX"})
-                      if f"{NAME}_{m}(" in code]
+    # only the libm macros the code uses: unused macros are warnings for some firmware builds;
+    # sin, cos, exp and tanh get their macros from the elementary block (its own or libm's)
+    used = [(m, m.lower()) for m in sorted(set(CPrinter.FUNCTIONS.values()) | {"POW", "FMIN", "FMAX"})
+            if f"{NAME}_{m}(" in code]
     return {"name": name, "NAME": NAME, "PREFIX": PREFIX, "dof": module.dof, "functions": functions, "sizes": sizes,
             "structs": struct_definitions(name, programs), "extra_header": "",
             "uses_int": any(f.kind == "int" for p in programs for a in p.spec.inputs + p.spec.outputs
                             for f in a.fields),
             "guard": f"{module.base.upper()}_H", "header": f"{module.base}.h",
             "module_doc": module.doc, "uses_sign": uses(programs, sp.sign),
-            "math_functions": math_functions}
+            "math_functions": [(m, fn) for m, fn in used if fn not in elementary.OWN],
+            "elementary": elementary.block(name, {fn for _, fn in used})}
