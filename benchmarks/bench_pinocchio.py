@@ -14,6 +14,13 @@ machine), alternating the two 400 times, and keeps the best burst of each.  Pino
 of Eigen 3.4, as the wheel ships no Eigen headers), so they are compiled here with the same
 flags as Talon's C (default -O3 -march=native -DNDEBUG); nothing of Pinocchio's is linked.
 
+The same flags do not give the same arithmetic by themselves: g++ -std=c++17 contracts a*b + c
+into a fused multiply-add by default, gcc -std=c99 (Talon's C) does not (ISO C mode).  So the
+contraction is set for both, and each robot is timed twice: -ffp-contract=fast for both
+(Pinocchio's default; Talon's C is correct under contraction, which only rounds less) and
+-ffp-contract=off for both.  Before this was made explicit the table compared Pinocchio with
+fused multiply-adds against Talon without.
+
 The harness first checks the two agree: Talon's torque includes joint friction, so it is
 compared with rnea + Fv dq + Fc sign(dq) (printed: the largest difference).  Pinocchio's RNEA
 computes the joint sines and cosines itself, as Talon's function does; Talon's also adds the
@@ -39,6 +46,7 @@ from talon_robotics.derive.pipeline import run  # noqa: E402
 
 DEFAULT = [ROOT / "tests" / "robots" / f for f in ("ur5.yaml", "panda.yaml")]
 SAMPLES = 64
+CONTRACTIONS = ("fast", "off")      # the same for both compilers (see the docstring)
 # The definitions Pinocchio's header-only CMake target (pinocchio::pinocchio_headers) exports:
 # its joint variant has more than Boost.MPL's default 20 types.
 PINOCCHIO_DEFINES = ["-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
@@ -194,16 +202,17 @@ def main() -> None:
                         help="compiler flags for both (default: %(default)s)")
     args = parser.parse_args()
     flags = args.flags.split()
-    print(f"pin {metadata.version('pin')}, both compiled with {' '.join(flags)}; the best of {args.bursts} "
-          f"bursts of {args.calls:,} calls each, alternating, over {SAMPLES} pre-drawn states")
-    print(f"{'robot':<8} {'dof':>3} {'ops':>5} {'Talon ns':>9} {'Pinocchio ns':>13} {'ratio':>6}  "
+    print(f"pin {metadata.version('pin')}, both compiled with {' '.join(flags)} and the -ffp-contract "
+          f"shown; the best of {args.bursts} bursts of {args.calls:,} calls each, alternating, over "
+          f"{SAMPLES} pre-drawn states")
+    print(f"{'robot':<8} {'dof':>3} {'ops':>5} {'contract':>8} {'Talon ns':>9} {'Pinocchio ns':>13} {'ratio':>6}  "
           f"{'max |diff| [N m]':>16}")
     for path in args.robots or DEFAULT:
-        r = measure(path, args.calls, args.bursts, flags)
-        worst, scale = r["agreement"]
-        print(f"{r['robot']:<8} {r['dof']:>3} {r['ops']['total']:>5} {r['talon']:>9.1f} {r['pinocchio']:>13.1f} "
-              f"{r['talon'] / r['pinocchio']:>6.3f}  {worst:>9.1e} of {scale:.1f}")
-
+        for contract in CONTRACTIONS:
+            r = measure(path, args.calls, args.bursts, [*flags, f"-ffp-contract={contract}"])
+            worst, scale = r["agreement"]
+            print(f"{r['robot']:<8} {r['dof']:>3} {r['ops']['total']:>5} {contract:>8} {r['talon']:>9.1f} "
+                  f"{r['pinocchio']:>13.1f} {r['talon'] / r['pinocchio']:>6.3f}  {worst:>9.1e} of {scale:.1f}")
 
 if __name__ == "__main__":
     main()
