@@ -320,10 +320,7 @@ def test_stateful_float_torques_within_the_float_error_bound_along_the_first_ste
     params, inputs = plan.params["paper"][law], loop_inputs(plan, double)
     fields, double_states, double_tau = step_along(python_control(plan.robot), law, params, inputs)
     float_fields, float_states, float_tau = step_along(float_control, law, params, inputs)
-    # the Python step is the loop's, to rounding: the loop's C has its own exp and tanh
-    # (docs/elementary-functions.md), the Python libm's
-    assert float_fields == fields
-    np.testing.assert_allclose(double_tau, double.command, rtol=1e-12, atol=1e-14)
+    assert float_fields == fields and np.array_equal(double_tau, double.command), "the Python step is the loop's"
     values = {**inputs, "params": np.tile(closed_loop_c.flatten(params), (steps, 1)), "state": double_states}
     errors = rounding(values)
     errors["state"] += np.abs(float_states - double_states)

@@ -69,13 +69,17 @@ def test_without_the_toolchain_the_budget_says_so(monkeypatch):
 @pytest.mark.skipif(bool(qemu.available()), reason=f"missing: {qemu.available()}")
 def test_a_measured_step():
     """PD + gravity's float step on QEMU: every executed instruction priced (cycles at least one
-    per instruction, at most the dearest price), sin/cos from libm, and the budget's load and
-    max rate are the formula's."""
+    per instruction, at most the dearest price), no library call (its sin and cos are the
+    generated C's own, inline: docs/elementary-functions.md), and the budget's load and max
+    rate are the formula's; BFASMC-NN's two powf calls are counted as library calls."""
     plan = resolve(api.load_study("case-a"))
     block = cycles.budget(plan.robot, "pd_gravity", plan.params["paper"]["pd_gravity"], 1e-4, 168.0e6)
     n, c = block["instructions_per_step"], block["cycles_per_step"]
     assert block["measured"] and sum(block["instruction_kinds"].values()) == n
     assert n < c < 20 * n
-    assert {"sinf", "cosf"} <= set(block["library_calls"]) and block["library_calls"]["sinf"]["calls"] == 2
+    assert not [name for name, call in block["library_calls"].items() if call["calls"]]
     assert block["cpu_load"] == pytest.approx(c / 168.0e6 / 1e-4)
     assert block["max_rate_hz"] == pytest.approx(0.5 * 168.0e6 / c)
+    nn = cycles.budget(plan.robot, "bfasmc_nn", plan.params["paper"]["bfasmc_nn"], 1e-4, 168.0e6)
+    assert "powf" in nn["library_calls"] and nn["library_calls"]["powf"]["calls"] == 2
+    assert not {"sinf", "cosf", "expf", "tanhf"} & set(nn["library_calls"])
