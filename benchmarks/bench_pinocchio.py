@@ -18,7 +18,9 @@ The same flags do not give the same arithmetic by themselves: g++ -std=c++17 con
 into a fused multiply-add by default, gcc -std=c99 (Talon's C) does not (ISO C mode).  So the
 contraction is set for both, and each robot is timed twice: -ffp-contract=fast for both
 (Pinocchio's default; Talon's C is correct under contraction, which only rounds less) and
--ffp-contract=off for both.  Before this was made explicit the table compared Pinocchio with
+-ffp-contract=off for both.  Talon's model is timed twice in the same binary: as generated
+(a double build calls libm's sin and cos) and compiled with -D<NAME>_USE_OWN_MATH (the
+generated C's own, docs/elementary-functions.md; its functions renamed <name>_*_own).  Before this was made explicit the table compared Pinocchio with
 fused multiply-adds against Talon without.
 
 The harness first checks the two agree: Talon's torque includes joint friction, so it is
@@ -29,6 +31,7 @@ friction terms (a few operations more, in Pinocchio's favour).
 from __future__ import annotations
 
 import argparse
+import re
 import subprocess
 import sys
 import tempfile
@@ -59,6 +62,9 @@ HARNESS = r"""
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include "{name}_model.h"
+
+// the same model compiled with -D<NAME>_USE_OWN_MATH (the generated C's own sin and cos)
+extern "C" void {name}_inverse_dynamics_own(const double *q, const double *dq, const double *ddq, double *out);
 
 static double now() {{
     timespec t; clock_gettime(CLOCK_MONOTONIC, &t);
@@ -93,19 +99,20 @@ int main() {{
         a[s] = Eigen::Map<Eigen::VectorXd>(x[s][2], n);
     }}
 
-    double out[{n}], worst = 0.0, scale = 0.0;
+    double out[{n}], own[{n}], worst = 0.0, scale = 0.0;
     for (int s = 0; s < {samples}; ++s) {{
         rnea(model, data, q[s], v[s], a[s]);
         {name}_inverse_dynamics(x[s][0], x[s][1], x[s][2], out);
+        {name}_inverse_dynamics_own(x[s][0], x[s][1], x[s][2], own);
         for (int i = 0; i < n; ++i) {{
             double reference = data.tau[i] + viscous[i] * x[s][1][i] + coulomb[i] * sign(x[s][1][i]);
-            worst = std::fmax(worst, std::fabs(out[i] - reference));
+            worst = std::fmax(worst, std::fmax(std::fabs(out[i] - reference), std::fabs(own[i] - reference)));
             scale = std::fmax(scale, std::fabs(reference));
         }}
     }}
     std::printf("agreement %.3e %.3e\n", worst, scale);
 
-    double sink = 0.0, best_talon = 1e30, best_pinocchio = 1e30;
+    double sink = 0.0, best_talon = 1e30, best_own = 1e30, best_pinocchio = 1e30;
     for (int rep = 0; rep < {bursts}; ++rep) {{     // short bursts, alternating, the best of each
         double t0 = now();
         for (long k = 0; k < calls; ++k) {{
@@ -120,10 +127,18 @@ int main() {{
             sink += out[0];
         }}
         double t2 = now();
+        for (long k = 0; k < calls; ++k) {{
+            const int s = (int)(k & {mask});
+            {name}_inverse_dynamics_own(x[s][0], x[s][1], x[s][2], own);
+            sink += own[0];
+        }}
+        double t3 = now();
         if (t1 - t0 < best_pinocchio) best_pinocchio = t1 - t0;
         if (t2 - t1 < best_talon) best_talon = t2 - t1;
+        if (t3 - t2 < best_own) best_own = t3 - t2;
     }}
-    std::printf("ns %.2f %.2f\n", best_talon * 1e9 / (double)calls, best_pinocchio * 1e9 / (double)calls);
+    std::printf("ns %.2f %.2f %.2f\n", best_talon * 1e9 / (double)calls, best_own * 1e9 / (double)calls,
+                best_pinocchio * 1e9 / (double)calls);
     std::printf("sink %g\n", sink);
     return 0;
 }}
@@ -178,11 +193,15 @@ def measure(path: Path, calls: int, bursts: int, flags: list[str]) -> dict:
             bursts=bursts, gravity=cpp_numbers(model.gravity.linear), joints=cpp_joints(model),
             viscous=cpp_numbers(reference.viscous), coulomb=cpp_numbers(reference.coulomb)))
         includes = [f"-I{d}" for d in include_dirs()] + [f"-I{folder}"]
-        obj = folder / "model.o"
-        subprocess.run(["gcc", *flags, "-std=c99", "-c", str(folder / f"{robot.name}_model.c"), "-o", str(obj)],
+        obj, own = folder / "model.o", folder / "model_own.o"
+        model_c = folder / f"{robot.name}_model.c"
+        subprocess.run(["gcc", *flags, "-std=c99", "-c", str(model_c), "-o", str(obj)], check=True, capture_output=True)
+        names = sorted(set(re.findall(rf"\b({robot.name}_[a-z0-9_]+)\s*\(", (folder / f"{robot.name}_model.h").read_text())))
+        subprocess.run(["gcc", *flags, "-std=c99", f"-D{robot.name.upper()}_USE_OWN_MATH",
+                        *[f"-D{n}={n}_own" for n in names], "-c", str(model_c), "-o", str(own)],
                        check=True, capture_output=True)
         exe = folder / "bench"
-        built = subprocess.run(["g++", *flags, "-std=c++17", *PINOCCHIO_DEFINES, *includes, str(source), str(obj), "-o", str(exe), "-lm"],
+        built = subprocess.run(["g++", *flags, "-std=c++17", *PINOCCHIO_DEFINES, *includes, str(source), str(obj), str(own), "-o", str(exe), "-lm"],
                                capture_output=True, text=True)
         if built.returncode:
             sys.exit(f"bench_pinocchio: the C++ harness did not build:\n{built.stderr[-3000:]}")
@@ -190,7 +209,7 @@ def measure(path: Path, calls: int, bursts: int, flags: list[str]) -> dict:
     fields = {line.split()[0]: [float(v) for v in line.split()[1:]] for line in lines if line}
     ops = next(p.ops for p in result.programs if p.spec.name == "inverse_dynamics")
     return {"robot": robot.name, "dof": robot.dof, "ops": ops, "agreement": fields["agreement"],
-            "talon": fields["ns"][0], "pinocchio": fields["ns"][1]}
+            "talon": fields["ns"][0], "own": fields["ns"][1], "pinocchio": fields["ns"][2]}
 
 
 def main() -> None:
@@ -205,14 +224,16 @@ def main() -> None:
     print(f"pin {metadata.version('pin')}, both compiled with {' '.join(flags)} and the -ffp-contract "
           f"shown; the best of {args.bursts} bursts of {args.calls:,} calls each, alternating, over "
           f"{SAMPLES} pre-drawn states")
-    print(f"{'robot':<8} {'dof':>3} {'ops':>5} {'contract':>8} {'Talon ns':>9} {'Pinocchio ns':>13} {'ratio':>6}  "
-          f"{'max |diff| [N m]':>16}")
+    print("Talon: the double build as generated (libm's sin and cos); own: with -D<NAME>_USE_OWN_MATH")
+    print(f"{'robot':<8} {'dof':>3} {'ops':>5} {'contract':>8} {'Talon ns':>9} {'own ns':>7} {'Pinocchio ns':>13} "
+          f"{'ratio':>6} {'own':>6}  {'max |diff| [N m]':>16}")
     for path in args.robots or DEFAULT:
         for contract in CONTRACTIONS:
             r = measure(path, args.calls, args.bursts, [*flags, f"-ffp-contract={contract}"])
             worst, scale = r["agreement"]
             print(f"{r['robot']:<8} {r['dof']:>3} {r['ops']['total']:>5} {contract:>8} {r['talon']:>9.1f} "
-                  f"{r['pinocchio']:>13.1f} {r['talon'] / r['pinocchio']:>6.3f}  {worst:>9.1e} of {scale:.1f}")
+                  f"{r['own']:>7.1f} {r['pinocchio']:>13.1f} {r['talon'] / r['pinocchio']:>6.3f} "
+                  f"{r['own'] / r['pinocchio']:>6.3f}  {worst:>9.1e} of {scale:.1f}")
 
 if __name__ == "__main__":
     main()

@@ -94,7 +94,8 @@ def harness(tmp_path, precision: str, define: str = "") -> dict:
     ranges = "\n".join(f"    RANGE({fn}, {fn}l, {lo!r}, {hi!r});" for fn, spans in RANGES.items()
                        for lo, hi in spans)
     source = (HARNESS.replace("REAL", precision)
-              .replace("BLOCK", ("#define T_USE_FLOAT\n" if single else "") + "\n".join(elementary.block("t", set(elementary.OWN))))
+              .replace("BLOCK", ("#define T_USE_FLOAT\n" if single else "#define T_USE_OWN_MATH\n")
+                       + "\n".join(elementary.block("t", set(elementary.OWN))))
               .replace("RANGES", ranges)
               .replace("BITS", "24" if single else "53").replace("SAMPLES", str(SAMPLES))
               .replace("TRIG_LIMIT", p.trig_limit).replace("EXP_LIMIT", p.exp_limit).replace("TANH_ONE", p.tanh_one))
@@ -148,15 +149,20 @@ def test_block_only_for_used_functions():
     assert "robot_cos(" in trig and "robot_sin(" not in trig and "robot_exp" not in trig
 
 
-def test_use_libm_turns_it_off(tmp_path):
-    """-D<NAME>_USE_LIBM (and -ffast-math) keep libm: the macros then name libm's functions."""
-    source = "\n".join(["#include <math.h>", "typedef double robot_real;",
-                        *elementary.block("robot", {"sin"}),
-                        "double call(double x) { return ROBOT_SIN(x); }"])
-    path = tmp_path / "use_libm.c"
+def test_which_builds_use_them(tmp_path):
+    """Float builds use them, double builds libm's unless -D<NAME>_USE_OWN_MATH;
+    -D<NAME>_USE_LIBM and -ffast-math keep libm's in both."""
+    source = "\n".join(["#include <math.h>", "#ifdef ROBOT_USE_FLOAT", "typedef float robot_real;", "#else",
+                        "typedef double robot_real;", "#endif", *elementary.block("robot", {"sin"}),
+                        "robot_real call(robot_real x) { return ROBOT_SIN(x); }"])
+    path = tmp_path / "which.c"
     path.write_text(source)
-    for flags, own in (([], True), (["-DROBOT_USE_LIBM"], False), (["-ffast-math"], False)):
+    cases = [([], False), (["-DROBOT_USE_OWN_MATH"], True), (["-DROBOT_USE_FLOAT"], True),
+             (["-DROBOT_USE_FLOAT", "-DROBOT_USE_LIBM"], False), (["-DROBOT_USE_OWN_MATH", "-DROBOT_USE_LIBM"], False),
+             (["-DROBOT_USE_FLOAT", "-ffast-math"], False)]
+    for flags, own in cases:
         out = subprocess.run(["gcc", "-std=c99", "-O2", *flags, "-E", str(path)], check=True,
                              capture_output=True, text=True).stdout
-        body = out[out.index("double call"):]
-        assert ("robot_sin(x)" in body) == own and ("sin(x)" in body)
+        body = out[out.index("robot_real call"):]
+        assert ("robot_sin(x)" in body) == own, (flags, body)
+        assert own or ("sinf(x)" if "-DROBOT_USE_FLOAT" in flags else "sin(x)") in body, (flags, body)

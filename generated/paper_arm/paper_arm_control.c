@@ -28,9 +28,11 @@
 #include <float.h>
 #include <stdint.h>
 
-/* sin, cos, exp and tanh inlined, without libm on their fast path (see the
-   project's docs/elementary-functions.md); -DPAPER_ARM_USE_LIBM calls libm instead. */
-#if !defined(PAPER_ARM_USE_LIBM) && !defined(__FAST_MATH__) && defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD == 0
+/* sin, cos, exp and tanh inlined, without libm on their fast path, in a float build or
+   with -DPAPER_ARM_USE_OWN_MATH; libm's in a double build or with -DPAPER_ARM_USE_LIBM (see
+   the project's docs/elementary-functions.md). */
+#if !defined(PAPER_ARM_USE_LIBM) && !defined(__FAST_MATH__) && defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD == 0 \
+    && (defined(PAPER_ARM_USE_FLOAT) || defined(PAPER_ARM_USE_OWN_MATH))
 #define PAPER_ARM_COS paper_arm_cos
 #define PAPER_ARM_EXP paper_arm_exp
 #define PAPER_ARM_SIN paper_arm_sin

@@ -3,7 +3,7 @@ libm call on the path a controller or model function takes.
 
 Why: a joint angle's sine and cosine are most of what a model function costs beyond its
 arithmetic (glibc's ``sincos`` is about 20 ns a joint on an x86 host), and on a Cortex-M4F
-newlib's ``expf``, ``tanhf``, ``sinf`` and ``cosf`` are generic routines (60-240 instructions a
+newlib's ``expf``, ``tanhf``, ``sinf`` and ``cosf`` are generic routines (30-240 instructions a
 call) that the compiler cannot inline, so every float value live across a call is spilled.  The
 functions here are short, branch-free on their fast path and inlined:
 
@@ -15,13 +15,19 @@ functions here are short, branch-free on their fast path and inlined:
   term left out is below 0.2 ulp there);
 * 2^k by writing the exponent bits.
 
-Outside the fast path's range (|x| above 1e5 for double and 2,000 for float in sin and cos, exp
+Outside the fast path's range (|x| from 1e5 in double and 200 in float for sin and cos, exp
 near overflow or underflow, NaN and infinities) each function calls libm, so every input gets
 libm's answer or one within a few ulp of it (tests/test_elementary.py measures the error against
-long double on the host: at most 1 ulp for sin, cos and exp and 2 for tanh in double, 1 and 3
-in float).  The magic-number rounding needs IEEE arithmetic in the type's own precision, so
+long double on the host: below 2 ulp for sin and cos, 1.5 for exp and 3 for tanh, in float and
+in double).  The magic-number rounding needs IEEE arithmetic in the type's own precision, so
 libm is used throughout when ``FLT_EVAL_METHOD`` is not 0 (x87), under ``-ffast-math``
-(``__FAST_MATH__``), or when the user defines ``<NAME>_USE_LIBM``."""
+(``__FAST_MATH__``), or when the user defines ``<NAME>_USE_LIBM``.
+
+They are the default of a float build only (``<NAME>_USE_FLOAT``: a microcontroller, whose
+newlib routines are slow and cost more for larger angles).  A double build calls libm unless
+``<NAME>_USE_OWN_MATH`` is defined: a host's libm (glibc) picks a fused-multiply-add variant
+at run time, and without contraction (``-std=c99`` on x86) these kernels are slower than it;
+with contraction they are faster (docs/elementary-functions.md)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -44,22 +50,26 @@ class Precision:
     sin_terms: int        # odd powers r^3 ... beyond r
     cos_terms: int        # even powers r^4 ... beyond 1 - r^2/2
     exp_terms: int        # powers r^2 ... beyond 1 + r
-    trig_limit: str       # |x| below which the reduction is exact enough (k < 2^split bits)
+    trig_limit: str       # |x| below which sin/cos reduce exactly enough (k < 2^(bits - split))
     split: int            # bits of each leading part of pi/2 and ln 2
-    pio2_parts: int
+    pio2_parts: int       # pi/2 in this many parts (the rest rounded to the type)
     exp_limit: str        # |x| below which 2^k is a normal number and exp(x) finite
     tanh_one: str         # |x| above which tanh rounds to +-1
 
 
-FLOAT = Precision("float", "f", 24, "uint32_t", 127, 4, 4, 6, "200.0F", 12, 4, "87.0F", "9.1F")
-DOUBLE = Precision("double", "", 53, "uint64_t", 1023, 8, 7, 12, "1.0e5", 33, 3, "708.0", "19.1")
+FLOAT = Precision(real="float", suffix="f", bits=24, uint="uint32_t", exponent_bias=127,
+                  sin_terms=4, cos_terms=4, exp_terms=6, trig_limit="200.0F", split=12, pio2_parts=4,
+                  exp_limit="87.0F", tanh_one="9.1F")
+DOUBLE = Precision(real="double", suffix="", bits=53, uint="uint64_t", exponent_bias=1023,
+                   sin_terms=8, cos_terms=7, exp_terms=12, trig_limit="1.0e5", split=33, pio2_parts=3,
+                   exp_limit="708.0", tanh_one="19.1")
 
 
 def literal(value, p: Precision) -> str:
     """``value`` rounded once to the type, as an exact hexadecimal literal."""
     rounded = float(np.float32(float(value))) if p.real == "float" else float(value)
-    text = "0.0" if rounded == 0 else rounded.hex().replace("0x1.0000000000000p", "0x1p")
-    if "." in text and "p" in text:
+    text = "0.0" if rounded == 0 else rounded.hex()
+    if "p" in text:                                   # 0x1.8000000000000p+23 -> 0x1.8p+23
         mantissa, exponent = text.split("p")
         text = mantissa.rstrip("0").rstrip(".") + "p" + exponent
     return text + ("F" if p.real == "float" else "")
@@ -204,10 +214,12 @@ def block(name: str, used: set[str]) -> list[str]:
         return []
     NAME = name.upper()
     guard = (f"#if !defined({NAME}_USE_LIBM) && !defined(__FAST_MATH__) "
-             "&& defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD == 0")
+             "&& defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD == 0 \\\n"
+             f"    && (defined({NAME}_USE_FLOAT) || defined({NAME}_USE_OWN_MATH))")
     lines = ["", "#include <float.h>", "#include <stdint.h>", "",
-             "/* sin, cos, exp and tanh inlined, without libm on their fast path (see the",
-             f"   project's docs/elementary-functions.md); -D{NAME}_USE_LIBM calls libm instead. */",
+             "/* sin, cos, exp and tanh inlined, without libm on their fast path, in a float build or",
+             f"   with -D{NAME}_USE_OWN_MATH; libm's in a double build or with -D{NAME}_USE_LIBM (see",
+             "   the project's docs/elementary-functions.md). */",
              guard]
     lines += [f"#define {NAME}_{fn.upper()} {name}_{fn}" for fn in sorted(used)]
     lines.append(f"#ifdef {NAME}_USE_FLOAT")
