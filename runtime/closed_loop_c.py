@@ -13,9 +13,9 @@ apart: runtime/c/loop_controller.c, the robot's control.c and its model.c with
 -D<ROBOT>_USE_FLOAT and every function of the robot's headers renamed by a -D macro
 (talon_float_<name>), so that the double model of the plant links beside it unchanged.
 
-The double parts are compiled with -D<ROBOT>_USE_LIBM: their sin, cos, exp and tanh are then
-libm's, as the generated Python's `math` is, and the two backends stay the same arithmetic to
-the last bit (tests/test_runtime.py).  The float controller keeps the generated C's own
+The double parts are compiled with -D<ROBOT>_USE_LIBM (a double build's default, made
+explicit): their sin, cos, exp and tanh are libm's, as the generated Python's `math` is, and
+the two backends stay the same arithmetic to the last bit (tests/test_runtime.py).  The float controller keeps the generated C's own
 functions (docs/elementary-functions.md): it is the code a microcontroller runs.
 """
 from __future__ import annotations
