@@ -13,7 +13,6 @@ from __future__ import annotations
 import subprocess
 
 import pytest
-
 from support.harness import STRICT_FLAGS
 from talon_robotics.derive.codegen.c import elementary
 

@@ -27,6 +27,7 @@ What the closed loops show (numbers in the assertion messages and the module's r
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 
@@ -38,7 +39,7 @@ from support.reference import PinocchioReference
 from sympy.printing.numpy import NumPyPrinter
 from sympy.printing.pycode import PythonCodePrinter
 from talon_robotics.derive.control import registry
-from talon_robotics.derive.control.law import ControlSymbols, IsFinite, wrap_law
+from talon_robotics.derive.control.law import ControlSymbols, IsFinite, LawError, check, wrap_law
 from talon_robotics.derive.control.parts import DT as DT_SYMBOL
 from talon_robotics.derive.input.robot import DEFAULT_ROBOT, load_robot
 from talon_robotics.derive.mechanics.chain import chain_from_robot
@@ -250,12 +251,13 @@ def test_all_laws_in_order_with_well_formed_fields():
         allowed_reset = set(sym.q + sym.dq) | {s for f in law.params for s in law.param(f.name)} | {DT_SYMBOL}
         for f in law.state:
             assert len(f.reset) == f.size
-            assert len(law.next_state[f.name]) == f.size, f"{law.name}.{f.name}"
+            # a held field has no update of its own: wrap_law carries it unchanged
+            assert f.held or len(law.next_state[f.name]) == f.size, f"{law.name}.{f.name}"
             for r in f.reset:   # graph-bound subterms (held gains) resolved to what they read
                 definitions = graph_definitions(graph, [r])
                 read = set().union(sp.sympify(r).free_symbols, *(e.free_symbols for _, e in definitions))
                 assert read - {s for s, _ in definitions} <= allowed_reset, f"{law.name}.{f.name}"
-        assert set(law.next_state) == {f.name for f in law.state}
+        assert set(law.next_state) == {f.name for f in law.state if not f.held}
 
 
 PRINTABLE = (sp.Abs, sp.sign, sp.tanh, sp.exp, sp.sin, sp.cos, sp.Min, sp.Max, sp.Piecewise, IsFinite)
@@ -458,3 +460,18 @@ def test_numpy_and_math_printing_agree(name):
             np.testing.assert_allclose(tau_a, tau_b, rtol=1e-12, atol=1e-12)
             np.testing.assert_allclose(next_a, next_b, rtol=1e-12, atol=1e-12)
             state = next_a
+
+
+def test_held_fields_are_carried_by_the_wrapper_and_not_set_by_the_law():
+    """A `held` state field (parts.held: computed at reset) has no update of its own: the
+    wrapped law carries it unchanged, and a law that changes it is rejected."""
+    sym, _, _, _, raw = derivation()
+    law = next(law for law in raw if law.name == "ladrc")
+    held = [f.name for f in law.state if f.held]
+    assert held == ["eso_gains", "pd_gains"] and not set(held) & set(law.next_state)
+    wrapped = wrap_law(law, sym, LIMITS, DT)
+    for name in held:
+        assert wrapped.next_state[name] == wrapped.state_of(name)
+    changed = dataclasses.replace(law, next_state={**law.next_state, "pd_gains": [2 * x for x in law.state_of("pd_gains")]})
+    with pytest.raises(LawError, match="changes the held field 'pd_gains'"):
+        check(changed)

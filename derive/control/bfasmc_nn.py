@@ -227,6 +227,5 @@ def bfasmc_nn(chain, graph, dyn, sym: ControlSymbols, nodes: int = 20) -> Contro
     law.tau = [j["tau"] for j in joints]
     law.next_state = {name: [j[name] for j in joints] for name in ("k_hat", "phase", "t_bar", "violations")}
     law.next_state = {"W": weight_update(law, g, basis, gamma_hat, s, law.next_state["phase"], n),
-                      **law.next_state, "s": s, "k": [j["k"] for j in joints], "gamma_hat": gamma_hat,
-                      "rbf_ratios": law.state_of("rbf_ratios")}
+                      **law.next_state, "s": s, "k": [j["k"] for j in joints], "gamma_hat": gamma_hat}
     return law

@@ -40,7 +40,7 @@ def ladrc(chain, graph, dyn, sym: ControlSymbols) -> ControlLaw:
         u0 = kp * (sym.qr[i] - z[i][0]) + kd * velocity + sym.ddqr[i]
         tau.append(g.let((u0 - z[i][2]) / b0[i]))   # named: the clip compares it twice
     law.tau = tau
-    law.next_state = {**eso_next_state(law, sym, z), "pd_gains": gains}
+    law.next_state = eso_next_state(law, sym, z)
     return law
 
 

@@ -33,6 +33,7 @@ class Field:
     default: tuple = ()       # parameters: numbers, flattened row-major
     reset: tuple = ()         # state: reset expressions (of parameters, q, dq), flattened
     kind: str = "real"        # "real", or "int" for counters and flags (int32_t in C)
+    held: bool = False        # state: computed at reset, then carried unchanged by every step
 
     @property
     def size(self) -> int:
@@ -131,6 +132,10 @@ def check(law: ControlLaw) -> None:
         if name not in declared:
             fail(f"the state update sets {name!r}, which is not a state field")
     for f in law.state:
+        if f.held:                  # its next value is itself (wrap_law writes it)
+            if f.name in law.next_state and list(law.next_state[f.name]) != law.state_of(f.name):
+                fail(f"the state update changes the held field {f.name!r}")
+            continue
         if f.name not in law.next_state:
             fail(f"the state update does not set state field {f.name!r}")
         if len(law.next_state[f.name]) != f.size:
@@ -187,8 +192,11 @@ def wrap_law(law: ControlLaw, sym: ControlSymbols, torque_limits, default_dt: fl
     applied = [sp.Piecewise((s, finite), (p, True)) for s, p in zip(saturated, previous)]
     substitute = dict(zip(sym.tau_sat, saturated))
     for f in law.state:
-        new = [sp.sympify(e).xreplace(substitute) for e in law.next_state[f.name]]
         old = law.state_of(f.name)
+        if f.held:
+            wrapped.next_state[f.name] = old
+            continue
+        new = [sp.sympify(e).xreplace(substitute) for e in law.next_state[f.name]]
         wrapped.next_state[f.name] = [sp.Piecewise((e, finite), (o, True)) for e, o in zip(new, old)]
     wrapped.next_state["tau_prev"] = applied
     faults = wrapped.state_of("faults")[0]

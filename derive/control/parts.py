@@ -41,7 +41,7 @@ def held(name: str, shape: tuple, doc: str, values) -> Field:
     (its next value is itself): the parameter-only terms of a step, such as exponentials of
     bandwidths, evaluated once per reset instead of once per sample.  A change of the
     parameters they depend on takes effect at the next reset."""
-    return Field(name, shape, f"{doc}; from the parameters at reset, then held", reset=tuple(values))
+    return Field(name, shape, f"{doc}; from the parameters at reset, then held", reset=tuple(values), held=True)
 
 
 def vector(name: str, n: int, value, doc: str) -> Field:
@@ -104,6 +104,5 @@ def eso_predict(law: ControlLaw, sym: ControlSymbols, corrected) -> list:
 
 
 def eso_next_state(law: ControlLaw, sym: ControlSymbols, corrected) -> dict:
-    """The LESO fields' next values: the prediction, this sample's z3, the gains held."""
-    return {"z": eso_predict(law, sym, corrected), "f_hat": [zi[2] for zi in corrected],
-            "eso_gains": law.state_of("eso_gains")}
+    """The LESO fields' next values: the prediction and this sample's z3 (the gains are held)."""
+    return {"z": eso_predict(law, sym, corrected), "f_hat": [zi[2] for zi in corrected]}

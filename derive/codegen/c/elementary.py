@@ -165,7 +165,7 @@ def _definitions(name: str, used: set[str], p: Precision) -> list[str]:
             f"    return (x - k*{ln2_hi}) - k*{ln2_lo};",
             "}",
             "",
-            f"/* exp(r) - 1 for |r| <= ln2/2. */",
+            "/* exp(r) - 1 for |r| <= ln2/2. */",
             f"static inline {real} {name}_expm1_kernel({real} r)",
             "{",
             f"    return r + r*r*({horner('r', exp_c)});",
