@@ -87,7 +87,7 @@ RANGES
 """
 
 
-def harness(tmp_path, precision: str, define: str = "") -> dict:
+def harness(tmp_path, precision: str) -> list[str]:
     single = precision == "float"
     p = elementary.FLOAT if single else elementary.DOUBLE
     ranges = "\n".join(f"    RANGE({fn}, {fn}l, {lo!r}, {hi!r});" for fn, spans in RANGES.items()
@@ -101,12 +101,18 @@ def harness(tmp_path, precision: str, define: str = "") -> dict:
     source = source.replace("#include <math.h>", "#include <math.h>\n#define LIBM(fn) " + ("fn##f" if single else "fn"))
     path = tmp_path / f"elementary_{precision}.c"
     path.write_text(source)
-    binary = tmp_path / f"elementary_{precision}{define}"
+    binary = tmp_path / f"elementary_{precision}"
     flags = [f for f in STRICT_FLAGS if f not in ("-Wconversion", "-Wdouble-promotion", "-pedantic")]
-    subprocess.run(["gcc", *flags, "-O2", "-ffp-contract=off", *([define] if define else []), str(path),
+    subprocess.run(["gcc", *flags, "-O2", "-ffp-contract=off", str(path),
                     "-o", str(binary), "-lm"], check=True, capture_output=True, text=True)
-    lines = subprocess.run([str(binary)], check=True, capture_output=True, text=True).stdout.splitlines()
-    return lines
+    return subprocess.run([str(binary)], check=True, capture_output=True, text=True).stdout.splitlines()
+
+
+@pytest.fixture(scope="module")
+def printed(tmp_path_factory) -> dict:
+    """The harness's output for each precision, built and run once for the module's tests."""
+    folder = tmp_path_factory.mktemp("elementary")
+    return {precision: harness(folder, precision) for precision in ("float", "double")}
 
 
 def long_double_is_wider() -> bool:
@@ -118,8 +124,8 @@ pytestmark = pytest.mark.skipif(not long_double_is_wider(), reason="long double 
 
 
 @pytest.mark.parametrize("precision", ["float", "double"])
-def test_error_within_bounds(tmp_path, precision):
-    lines = harness(tmp_path, precision)
+def test_error_within_bounds(printed, precision):
+    lines = printed[precision]
     errors = [(fn, float(value)) for fn, value in (line.split() for line in lines if len(line.split()) == 2)
               if fn in BOUND]
     assert len(errors) == sum(len(v) for v in RANGES.values())
@@ -130,11 +136,11 @@ def test_error_within_bounds(tmp_path, precision):
 
 
 @pytest.mark.parametrize("precision", ["float", "double"])
-def test_outside_the_fast_path_is_libm(tmp_path, precision):
+def test_outside_the_fast_path_is_libm(printed, precision):
     """NaN, infinities and arguments beyond the fast path's range give libm's value bit for
     bit (tanh's saturation: +-1 exactly, as libm's), and so do the zeros, but for sin(-0):
     the fast path returns +0 there (libm -0), a sign no joint angle carries."""
-    lines = harness(tmp_path, precision)
+    lines = printed[precision]
     checks = [line for line in lines if line.startswith("libm ")]
     assert len(checks) > 40
     assert all(line.endswith(" 1") for line in checks), [line for line in checks if not line.endswith(" 1")]

@@ -56,6 +56,11 @@ class Precision:
     exp_limit: str        # |x| below which 2^k is a normal number and exp(x) finite
     tanh_one: str         # |x| above which tanh rounds to +-1
 
+    @property
+    def sign_bit(self) -> int:
+        """31 or 63: the significand's bits after the leading one, then the exponent's."""
+        return self.bits - 1 + (self.exponent_bias + 1).bit_length()
+
 
 FLOAT = Precision(real="float", suffix="f", bits=24, uint="uint32_t", exponent_bias=127,
                   sin_terms=4, cos_terms=4, exp_terms=6, trig_limit="200.0F", split=12, pio2_parts=4,
@@ -120,7 +125,6 @@ def _definitions(name: str, used: set[str], p: Precision) -> list[str]:
             reduction = f"({reduction} - k*{part})"
         sin_c = taylor([(2 * i + 1, i) for i in range(1, p.sin_terms + 1)], p)
         cos_c = taylor([(2 * i, i) for i in range(2, p.cos_terms + 2)], p)
-        sign_bit = p.bits + (7 if p.real == "float" else 10)   # 31 or 63
         lines += [
             f"/* sin(x + shift pi/2) for |x| < {p.trig_limit} (else a value to discard): x - k pi/2 with",
             "   k = round(2x/pi), both kernels, and a select on k + shift by bits, not branches, so",
@@ -136,7 +140,7 @@ def _definitions(name: str, used: set[str], p: Precision) -> list[str]:
             f"    const {p.uint} odd = ({p.uint})0 - ({p.uint})(quadrant & 1U);",
             f"    s.value = r + r*z*({horner('z', sin_c)});",
             f"    c.value = ({one} - {literal(0.5, p)}*z) + z*z*({horner('z', cos_c)});",
-            f"    v.bits = ((s.bits & ~odd) | (c.bits & odd)) ^ (({p.uint})(quadrant & 2U) << {sign_bit - 1});",
+            f"    v.bits = ((s.bits & ~odd) | (c.bits & odd)) ^ (({p.uint})(quadrant & 2U) << {p.sign_bit - 1});",
             "    return v.value;",
             "}",
         ]
