@@ -13,10 +13,10 @@ apart: runtime/c/loop_controller.c, the robot's control.c and its model.c with
 -D<ROBOT>_USE_FLOAT and every function of the robot's headers renamed by a -D macro
 (talon_float_<name>), so that the double model of the plant links beside it unchanged.
 
-The double parts are compiled with -D<ROBOT>_USE_LIBM (a double build's default, made
-explicit): their sin, cos, exp and tanh are libm's, as the generated Python's `math` is, and
-the two backends stay the same arithmetic to the last bit (tests/test_runtime.py).  The float controller keeps the generated C's own
-functions (docs/elementary-functions.md): it is the code a microcontroller runs.
+The double parts call libm's sin, cos, exp and tanh (a double build's default), as the
+generated Python's `math` does, so the two backends are the same arithmetic to the last bit
+(tests/test_runtime.py); the float controller uses the generated C's own, as a
+microcontroller does (docs/elementary-functions.md).
 """
 from __future__ import annotations
 
@@ -119,29 +119,21 @@ def build(robot: RobotFiles, law: str, plant: RobotFiles, dof: int, precision: s
     if precision == "float":
         single = [f"-D{robot.name.upper()}_USE_FLOAT", *float_renames(robot)]
         return compiled("closed_loop", f"{robot.name}-{law}-{plant.name}-float", [SOURCE, plant.model(".c")],
-                        defines, includes, separate=[(s, single) for s in _controller_sources(robot)],
-                        double=libm_defines(plant))
-    defines += libm_defines(robot, plant)
+                        defines, includes, separate=[(s, single) for s in _controller_sources(robot)])
     sources = [SOURCE, plant.model(".c"), *_controller_sources(robot)]
     if robot.model(".c").resolve() == plant.model(".c").resolve():
         sources.pop()
     return compiled("closed_loop", f"{robot.name}-{law}-{plant.name}", sources, defines, includes)
 
 
-def libm_defines(*robots: RobotFiles) -> list[str]:
-    """-D<ROBOT>_USE_LIBM for each robot: its double C then calls libm's sin, cos, exp and tanh."""
-    return sorted({f"-D{r.name.upper()}_USE_LIBM" for r in robots})
-
-
 def compiled(kind: str, stem: str, sources: list[Path], defines: list[str], includes: list[str],
-             separate: list[tuple[Path, list[str]]] = (), double: list[str] = ()) -> Path:
+             separate: list[tuple[Path, list[str]]] = ()) -> Path:
     """A shared library of `sources`, compiled once into the cache (named by a hash of the
     compiler, the flags, the defines and every source's bytes) and renamed into place, so a
     concurrent run never loads a half-written one.  separate: (source, extra defines) pairs,
-    each compiled alone with those defines added (a float controller), then linked in;
-    double: defines for `sources` only (not for the separate ones)."""
+    each compiled alone with those defines added (a float controller), then linked in."""
     digest = hashlib.sha256()
-    for part in [compiler(), *cflags(), *defines, *double, *[d for _, extra in separate for d in extra]]:
+    for part in [compiler(), *cflags(), *defines, *[d for _, extra in separate for d in extra]]:
         digest.update(str(part).encode())
     for source in [*sources, *[s for s, _ in separate], *sorted(sources[0].parent.glob("*.h"))]:   # the loops' shared header too
         digest.update(source.read_bytes())
@@ -153,7 +145,7 @@ def compiled(kind: str, stem: str, sources: list[Path], defines: list[str], incl
         try:
             for (source, extra), obj in zip(separate, objects):
                 _compile(kind, [compiler(), *cflags(), *defines, *extra, *includes, "-c", str(source), "-o", str(obj)])
-            _compile(kind, [compiler(), *cflags(), *defines, *double, *includes, *map(str, sources), *map(str, objects),
+            _compile(kind, [compiler(), *cflags(), *defines, *includes, *map(str, sources), *map(str, objects),
                             "-o", str(staging), "-lm"])
         finally:
             for obj in objects:

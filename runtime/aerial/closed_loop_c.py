@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..closed_loop_c import _pointer, compiled, decode_state, flatten, libm_defines, state_dtype
+from ..closed_loop_c import _pointer, compiled, decode_state, flatten, state_dtype
 from ..models import RobotFiles
 from .loop import AerialInputs, AerialOutputs
 
@@ -21,7 +21,7 @@ def build(robot: RobotFiles, law: str, dof: int, outputs: int) -> Path:
     defines = [f"-DROBOT={robot.name}", f"-DLAW={law}", f"-DDOF={dof}", f"-DOUTPUTS={outputs}",
                f'-DCONTROL_HEADER="{robot.name}_control.h"',
                f'-DAERIAL_HEADER="{robot.name}_aerial_model.h"',
-               f'-DFLIGHT_HEADER="{robot.name}_flight_control.h"', *libm_defines(robot)]   # as the Python's math
+               f'-DFLIGHT_HEADER="{robot.name}_flight_control.h"']
     sources = [SOURCE, robot.aerial_model(".c"), robot.control(".c"), robot.flight_control(".c"), robot.model(".c")]
     return compiled("aerial_loop", f"{robot.name}-{law}", sources, defines, [f"-I{robot.folder}"])
 
