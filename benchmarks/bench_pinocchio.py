@@ -31,7 +31,6 @@ friction terms (a few operations more, in Pinocchio's favour).
 from __future__ import annotations
 
 import argparse
-import re
 import subprocess
 import sys
 import tempfile
@@ -46,6 +45,7 @@ from support.reference import PinocchioReference  # noqa: E402
 from talon_robotics.derive.codegen.render import write_files  # noqa: E402
 from talon_robotics.derive.input.robot import load_robot  # noqa: E402
 from talon_robotics.derive.pipeline import run  # noqa: E402
+from talon_robotics.runtime.closed_loop_c import header_functions  # noqa: E402
 
 DEFAULT = [ROOT / "tests" / "robots" / f for f in ("ur5.yaml", "panda.yaml")]
 SAMPLES = 64
@@ -196,7 +196,7 @@ def measure(path: Path, calls: int, bursts: int, flags: list[str]) -> dict:
         obj, own = folder / "model.o", folder / "model_own.o"
         model_c = folder / f"{robot.name}_model.c"
         subprocess.run(["gcc", *flags, "-std=c99", "-c", str(model_c), "-o", str(obj)], check=True, capture_output=True)
-        names = sorted(set(re.findall(rf"\b({robot.name}_[a-z0-9_]+)\s*\(", (folder / f"{robot.name}_model.h").read_text())))
+        names = header_functions(robot.name, [folder / f"{robot.name}_model.h"])
         subprocess.run(["gcc", *flags, "-std=c99", f"-D{robot.name.upper()}_USE_OWN_MATH",
                         *[f"-D{n}={n}_own" for n in names], "-c", str(model_c), "-o", str(own)],
                        check=True, capture_output=True)

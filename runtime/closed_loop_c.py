@@ -101,12 +101,16 @@ def _controller_sources(robot: RobotFiles) -> list[Path]:
     return [CONTROLLER, robot.control(".c"), robot.model(".c")]    # the controller may call its own model
 
 
+def header_functions(name: str, headers) -> list[str]:
+    """The <name>_* functions declared in generated headers, sorted."""
+    pattern = re.compile(rf"\b({re.escape(name)}_[a-z0-9_]+)\s*\(")
+    return sorted({m for header in headers for m in pattern.findall(Path(header).read_text())})
+
+
 def float_renames(robot: RobotFiles) -> list[str]:
     """-D<name>=talon_float_<name> for every function declared in the robot's generated
     headers: the float controller's copies of them, beside the plant's double ones."""
-    pattern = re.compile(rf"\b({re.escape(robot.name)}_[a-z0-9_]+)\s*\(")
-    names = sorted({m for header in (robot.control(".h"), robot.model(".h"))
-                    for m in pattern.findall(header.read_text())})
+    names = header_functions(robot.name, (robot.control(".h"), robot.model(".h")))
     return [f"-D{name}={FLOAT_PREFIX}{name}" for name in names]
 
 
