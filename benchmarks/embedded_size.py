@@ -6,11 +6,12 @@ control) with arm-none-eabi-gcc at -O2 and at -Os with -fstack-usage, and prints
 (from the .su files), and the worst frame.  A frame is the function's own: the libm functions
 it calls (sinf, cosf, ...) use their own stack on top.
 
-    python benchmarks/embedded_size.py [ROBOT.yaml ...] [--write [FILE]]
+    python benchmarks/embedded_size.py [ROBOT.yaml ...] [--write [FILE]] [--contract fast]
 
 Default robots: the embedded paper arm and the UR5 of the tests.  --write also writes the
 figures as Markdown to FILE (default docs/figures/embedded_size.md, the one place the README
-and docs/using-generated-c.md take them from).
+and docs/using-generated-c.md take them from).  --contract fast adds -ffp-contract=fast (the
+M4F's fused multiply-add, GCC's default outside the ISO C modes; -std=c99 leaves it off).
 """
 from __future__ import annotations
 
@@ -79,12 +80,12 @@ def worst_stack(result: dict, prefix: str) -> str:
     return f"{size:,} (`{name.removeprefix(prefix)}`{'' if kind == 'static' else ', ' + kind})"
 
 
-def markdown(compiler: str, measured: list[tuple[str, str, dict]]) -> str:
+def markdown(compiler: str, measured: list[tuple[str, str, dict]], extra: list[str]) -> str:
     """The figures file: one summary row per module, then every function of every module."""
     lines = ["# Generated C on a Cortex-M4F: code size and stack", "",
              "Written by `python benchmarks/embedded_size.py --write`; do not edit by hand, run it again.",
              f"{compiler}, `{' '.join(CORTEX_M4)}`, float build (`-D<NAME>_USE_FLOAT`), "
-             f"`{' '.join(STRICT)}`. Bytes. Stack: the function's own frame (`-fstack-usage`), "
+             f"`{' '.join(STRICT + extra)}`. Bytes. Stack: the function's own frame (`-fstack-usage`), "
              "the libm functions it calls (`sinf`, `cosf`, ...) not included.", "",
              "| robot | module | text -O2 | text -Os | data + bss | worst stack -O2 | worst stack -Os |",
              "|---|---|---:|---:|---:|---|---|"]
@@ -116,13 +117,16 @@ def main(argv=None) -> int:
     parser.add_argument("robots", nargs="*", type=Path, default=list(DEFAULT_ROBOTS), help="robot files (YAML)")
     parser.add_argument("--write", nargs="?", type=Path, const=FIGURES, default=None, metavar="FILE",
                         help=f"also write the figures as Markdown (default {FIGURES.relative_to(ROOT)})")
+    parser.add_argument("--contract", choices=("off", "fast"), default=None,
+                        help="-ffp-contract for every build (default: -std=c99's, off)")
     args = parser.parse_args(argv)
+    extra = [f"-ffp-contract={args.contract}"] if args.contract else []
     if shutil.which(CC) is None:
         print(f"embedded_size: {CC} is not installed (Debian: gcc-arm-none-eabi)", file=sys.stderr)
         return 2
     version = subprocess.run([CC, "-dumpversion"], capture_output=True, text=True).stdout.strip()
     compiler = f"{CC} {version}"
-    print(f"float: {compiler} {' '.join(CORTEX_M4)}")
+    print(f"float: {compiler} {' '.join(CORTEX_M4 + extra)}")
     print("code and stack in bytes; stack = the function's own frame (libm callees not included)")
     measured = []
     for path in args.robots:
@@ -131,13 +135,13 @@ def main(argv=None) -> int:
         with tempfile.TemporaryDirectory() as tmp:
             folder = Path(tmp)
             write_files(run(robot).files, folder)
-            defines = [f"-D{robot.name.upper()}_USE_FLOAT"]
+            defines = [f"-D{robot.name.upper()}_USE_FLOAT", *extra]
             for source in sorted(folder.glob("*.c")):
                 results = {level: measure(source, level, defines, folder) for level in LEVELS}
                 print_module(source, f"{robot.name}_", results)
                 measured.append((robot.name, source.name, results))
     if args.write:
-        write_atomically(args.write, markdown(compiler, measured))
+        write_atomically(args.write, markdown(compiler, measured, extra))
         print(f"\nwrote {args.write}")
     return 0
 

@@ -3,7 +3,9 @@ function of the paper arm alone, each control law's step plus the forward dynami
 is the issue's figure, in the reaching phase on these inputs), and the flight controller's step
 of the paper's drone arm (geometric SE(3) control and allocation).  QEMU is not
 cycle-accurate, but its count of executed instructions is deterministic, so it serves as a
-regression figure.
+regression figure.  Each count is printed twice: built with -ffp-contract=off (the float
+tests' build, which rounds as the host does) and with -ffp-contract=fast (the M4F's VFMA.F32,
+GCC's default outside the ISO C modes); tests/test_qemu.py checks both builds' torques.
 
     python benchmarks/qemu_instructions.py
 """
@@ -61,6 +63,15 @@ def count(elf: Path, folder: Path) -> int:
     return int(np.median(counts[1:] if len(counts) > 1 else counts))
 
 
+def counts(sources: list[Path], folder: Path, name: str, defines: list[str]) -> str:
+    """The median count with contraction off and with the M4F's fused multiply-add, as columns."""
+    cells = []
+    for contract in qemu.CONTRACTIONS:
+        elf = qemu.build(sources, [folder], folder / f"{name}_{contract}.elf", defines, contract=contract)
+        cells.append(f"{count(elf, folder):>8}")
+    return " ".join(cells)
+
+
 def main() -> None:
     if qemu.available():
         sys.exit(f"missing: {qemu.available()}")
@@ -68,24 +79,25 @@ def main() -> None:
         folder = Path(tmp)
         write_files(run(load_robot(DEFAULT_ROBOT)).files, folder)
         define = ["-DPAPER_ARM_USE_FLOAT"]
-        print("paper arm, float, Cortex-M4F (QEMU mps2-an386), instructions per call (median)")
+        header = " ".join(f"{c:>8}" for c in qemu.CONTRACTIONS)
+        print("paper arm, float, Cortex-M4F (QEMU mps2-an386), instructions per call (median), with")
+        print("-ffp-contract=off (the float tests' build) and =fast (the M4F's VFMA, GCC's GNU C default)")
+        print(f"  {'':<40} {header}")
         for name, call in CALLS.items():
             main_c = folder / f"{name}.c"
             main_c.write_text(SINGLE.replace("FUNCTION", call))
-            elf = qemu.build([main_c, folder / "paper_arm_model.c"], [folder], folder / f"{name}.elf", define)
-            print(f"  {name:<34} {count(elf, folder):>6}")
+            print(f"  {name:<40} {counts([main_c, folder / 'paper_arm_model.c'], folder, name, define)}")
         print("each law's step plus forward_dynamics, on the embedded proof's inputs (tests/test_qemu.py)")
         for law in LAWS:
             main_c = firmware.write_main(folder, steps=6, law=law)
-            elf = qemu.build([main_c, folder / "paper_arm_model.c", folder / "paper_arm_control.c"], [folder],
-                             folder / f"{law}.elf", define)
-            print(f"  {law + '_step + forward_dynamics':<40} {count(elf, folder):>6}")
+            sources = [main_c, folder / "paper_arm_model.c", folder / "paper_arm_control.c"]
+            print(f"  {law + '_step + forward_dynamics':<40} {counts(sources, folder, law, define)}")
         drone = load_robot(DRONE_ARM)
         write_files(render_module(flight_module(drone), drone.source, drone.source_sha256), folder)
-        elf = qemu.build([flight_firmware.write_main(folder, steps=6), folder / "paper_drone_arm_flight_control.c"],
-                         [folder], folder / "flight.elf", ["-DPAPER_DRONE_ARM_USE_FLOAT"])
+        sources = [flight_firmware.write_main(folder, steps=6), folder / "paper_drone_arm_flight_control.c"]
         print("paper drone arm, float, the same target")
-        print(f"  {'flight_step (SE(3) + allocation)':<34} {count(elf, folder):>6}")
+        print(f"  {'flight_step (SE(3) + allocation)':<40} "
+              f"{counts(sources, folder, 'flight', ['-DPAPER_DRONE_ARM_USE_FLOAT'])}")
 
 
 if __name__ == "__main__":

@@ -13,16 +13,23 @@ pytestmark = pytest.mark.skipif(bool(qemu.available()), reason=f"missing: {qemu.
 # newlib's and glibc's sinf/cosf/expf/tanhf/powf may differ by an ulp or two; a
 # float32 ulp is 1.2e-7 relative, and the step's longest dependency chain amplifies such a
 # difference by at most a few hundred (observed: see the assertion message). 1e-4 of the
-# torque scale (2 N m limit) is far above that and far below any real defect.
+# torque scale (2 N m limit) is far above that and far below any real defect.  Observed
+# since the float build's own sin/cos/exp/tanh: 0 with contraction off (bit-identical; powf
+# and sqrtf agree on these inputs), 1.8e-5 with the M4F's fused multiply-add.
 TOLERANCE = 1e-4
 FLIGHT_TOLERANCE = 1e-5
 
 
-def test_cortex_m4_matches_host_float(generated_robots, tmp_path):
+@pytest.mark.parametrize("contract", qemu.CONTRACTIONS)
+def test_cortex_m4_matches_host_float(generated_robots, tmp_path, contract):
+    """Both target builds against the host's (contraction off): with -ffp-contract=fast the
+    M4F fuses a*b + c into VFMA (one rounding instead of two), which moves the torques by
+    rounding only, inside the same tolerance."""
     generated = generated_robots(DEFAULT_ROBOT)
     main = firmware.write_main(tmp_path)
     sources = [main, generated.folder / "paper_arm_model.c", generated.folder / "paper_arm_control.c"]
-    elf = qemu.build(sources, [generated.folder], tmp_path / "firmware.elf", ["-DPAPER_ARM_USE_FLOAT"])
+    elf = qemu.build(sources, [generated.folder], tmp_path / "firmware.elf", ["-DPAPER_ARM_USE_FLOAT"],
+                     contract=contract)
     target = firmware.parse(qemu.run(elf))
     host_exe = tmp_path / "host"
     subprocess.run(["gcc", *qemu.COMMON, "-DPAPER_ARM_USE_FLOAT", f"-I{generated.folder}",
@@ -32,7 +39,7 @@ def test_cortex_m4_matches_host_float(generated_robots, tmp_path):
     assert np.all(np.isfinite(target))
     scale = np.maximum(np.abs(host).max(axis=0), 1.0)
     worst = float(np.max(np.abs(target - host) / scale))
-    assert worst <= TOLERANCE, f"Cortex-M4 vs host float: worst scaled difference {worst:.2e}"
+    assert worst <= TOLERANCE, f"Cortex-M4 ({contract}) vs host float: worst scaled difference {worst:.2e}"
 
 
 def test_flight_step_on_cortex_m4_matches_host_float(tmp_path):

@@ -14,6 +14,11 @@ CPU_FLAGS = ["-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=har
 # -ffp-contract=off on both sides: the M4's fused multiply-add would otherwise change the
 # rounding and the comparison with the host would measure the compiler, not the code.
 COMMON = ["-std=c99", "-O2", "-ffp-contract=off"]
+# What a target build may contract a*b + c into: "off" (COMMON's, the default here), or
+# "fast", the M4F's VFMA.F32, which is what GCC does by default outside the ISO C modes
+# (-std=gnu11, as vendor IDEs build): fewer instructions and roundings, torques that differ
+# from the host float build's by rounding only (tests/test_qemu.py).
+CONTRACTIONS = ("off", "fast")
 
 
 def available() -> str:
@@ -22,8 +27,11 @@ def available() -> str:
     return ", ".join(missing)
 
 
-def build(sources: list[Path], include: list[Path], output: Path, defines=()) -> Path:
-    command = ["arm-none-eabi-gcc", *CPU_FLAGS, *COMMON, *defines, "--specs=rdimon.specs",
+def build(sources: list[Path], include: list[Path], output: Path, defines=(), contract: str = "off") -> Path:
+    if contract not in CONTRACTIONS:
+        raise ValueError(f"contract must be one of {CONTRACTIONS}, not {contract!r}")
+    flags = [flag for flag in COMMON if not flag.startswith("-ffp-contract=")] + [f"-ffp-contract={contract}"]
+    command = ["arm-none-eabi-gcc", *CPU_FLAGS, *flags, *defines, "--specs=rdimon.specs",
                "-nostartfiles", "-T", str(HERE / "mps2.ld"), *[f"-I{p}" for p in include],
                str(HERE / "startup.c"), *map(str, sources), "-lm", "-o", str(output)]
     subprocess.run(command, check=True, capture_output=True, text=True)

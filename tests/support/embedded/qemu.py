@@ -2,6 +2,7 @@
 runtime/embedded/qemu.py.  The tests and benchmarks import it from here as before."""
 from talon_robotics.runtime.embedded.qemu import (  # noqa: F401
     COMMON,
+    CONTRACTIONS,
     CPU_FLAGS,
     available,
     build,
