@@ -169,8 +169,12 @@ def saturate(tau, limit):
     """clip(tau, -limit, limit) as branches: compares and selects in C, where fminf and fmaxf
     are library calls of about 40 instructions each on a Cortex-M4.  A NaN tau gives -limit,
     as fmin(fmax(tau, -limit), limit) does.  One relational per branch, on tau itself: sympy
-    rewrites a Piecewise inside a conjunction into ITE, which CasADi cannot translate."""
-    return sp.Piecewise((limit, tau >= limit), (tau, tau > -limit), (-limit, True))
+    rewrites a Piecewise inside a conjunction into ITE, which CasADi cannot translate.
+    evaluate=False: a relational on a whole torque expression otherwise asks the assumptions
+    about it (about a second per law on a six-joint arm), and cannot decide it anyway; the
+    Piecewise still puts its conditions in canonical form."""
+    return sp.Piecewise((limit, sp.Ge(tau, limit, evaluate=False)), (tau, sp.Gt(tau, -limit, evaluate=False)),
+                        (-limit, True))
 
 
 def wrap_law(law: ControlLaw, sym: ControlSymbols, torque_limits, default_dt: float) -> ControlLaw:
@@ -189,7 +193,7 @@ def wrap_law(law: ControlLaw, sym: ControlSymbols, torque_limits, default_dt: fl
     inputs = sym.q + sym.dq + sym.qr + sym.dqr + sym.ddqr + [sym.t]
     finite = sp.And(*[IsFinite(x) for x in inputs])
     previous = wrapped.state_of("tau_prev")
-    applied = [sp.Piecewise((s, finite), (p, True)) for s, p in zip(saturated, previous)]
+    applied = [sp.Piecewise((s, finite), (p, True), evaluate=False) for s, p in zip(saturated, previous)]
     substitute = dict(zip(sym.tau_sat, saturated))
     for f in law.state:
         old = law.state_of(f.name)
@@ -197,7 +201,7 @@ def wrap_law(law: ControlLaw, sym: ControlSymbols, torque_limits, default_dt: fl
             wrapped.next_state[f.name] = old
             continue
         new = [sp.sympify(e).xreplace(substitute) for e in law.next_state[f.name]]
-        wrapped.next_state[f.name] = [sp.Piecewise((e, finite), (o, True)) for e, o in zip(new, old)]
+        wrapped.next_state[f.name] = [sp.Piecewise((e, finite), (o, True), evaluate=False) for e, o in zip(new, old)]
     wrapped.next_state["tau_prev"] = applied
     faults = wrapped.state_of("faults")[0]
     wrapped.next_state["faults"] = [count(faults, sp.Not(finite))]
