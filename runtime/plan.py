@@ -14,7 +14,7 @@ import yaml
 
 from .. import fields as f
 from . import gains as gain_sets
-from . import references
+from . import rbf_layout, references
 from .embedded.settings import Embedded, parse_embedded
 from .models import (
     DeriveError,
@@ -24,6 +24,7 @@ from .models import (
     is_embedded,
     laws,
     platform_data,
+    python_control,
     robot_data,
 )
 from .scenarios import Scenario
@@ -53,11 +54,12 @@ def resolve(study: Study) -> Plan:
     for law in study.overrides:
         if law not in names:
             raise StudyFileError("--set", law, f"not a controller of this study ({', '.join(names)})")
-    params = {label: {law: _params(study, robot, law, choice, fail) for law in names}
-              for label, choice in _gain_choices(study, fail)}
+    choices = _gain_choices(study, fail)
+    params = {label: {law: _params(study, robot, law, choice, fail) for law in names} for label, choice in choices}
     scenarios = tuple(_scenario(study, robot, n, v, fail) for v in (study.variants or (None,)))
     if study.platform is not None:
         scenarios = _aerial_scenarios(study, robot, scenarios[0], fail)
+    _check_rbf_layouts(study, robot, n, choices, params, scenarios)
     return Plan(study, robot, n, names, params, scenarios, _notes(study, robot, names, params))
 
 
@@ -201,6 +203,35 @@ def _params(study: Study, robot: RobotFiles, law: str, choice, fail) -> dict:
                              lambda w, m: StudyFileError("--set", w, m))
     params["dt"] = study.dt           # the controller's discretisation follows the period
     return params
+
+
+def _check_rbf_layouts(study: Study, robot: RobotFiles, n: int, choices: list, params: dict, scenarios) -> None:
+    """Every RBF layer (BFASMC-NN's) can be evaluated in the precision each scenario runs its
+    controller in (runtime/rbf_layout.py); the error names where the layout was last set."""
+    precisions = sorted({s.embedded.precision if s.embedded is not None else "double" for s in scenarios},
+                        key=lambda p: rbf_layout.LIMIT[p])
+    for label, choice in choices:
+        for law, values in params[label].items():
+            if not rbf_layout.has_layer(values):
+                continue
+            nodes = len(getattr(python_control(robot), f"{law}_reset")(values, np.zeros(n), np.zeros(n))["W"])
+            for precision in precisions:
+                message = rbf_layout.problem(values, nodes, precision)
+                if message is not None:
+                    raise StudyFileError(*_layout_source(study, law, choice), message)
+
+
+def _layout_source(study: Study, law: str, choice) -> tuple[str, str]:
+    """(file, field) of the last place that set one of law's RBF layout fields: --set, the
+    study's controllers, the gain set's gains file; else the study itself (a named gain set)."""
+    set_by = lambda overrides: next((name for name in rbf_layout.FIELDS if name in overrides), None)  # noqa: E731
+    if (name := set_by(study.overrides.get(law, {}))) is not None:
+        return "--set", f"{law}.{name}"
+    if (name := set_by((study.controllers or {}).get(law, {}))) is not None:
+        return study.source, f"controllers.{law}.{name}"
+    if isinstance(choice, tuple) and (name := set_by(choice[2].get(law, {}))) is not None:
+        return str(choice[1]), f"{law}.{name}"
+    return study.source, f"controllers.{law}"
 
 
 def apply_overrides(params: dict, overrides: dict, law: str, error, fixed=("dt",)) -> dict:

@@ -123,6 +123,14 @@ BAD = [
     (_with(reference={"type": "csv", "file": "ref.csv"}), "reference.file: "),
     (_with(disturbances={"dropout": {"start": -1.0, "duration": 0.05}}), "disturbances.dropout.start: expected a number >= 0"),
     (_with(seeds=[1, 1]), "seeds: a seed appears twice"),
+    (_with(controllers={"bfasmc_nn": {"rbf_width": 0.05}}),
+     "controllers.bfasmc_nn.rbf_width: the RBF Gaussians (width 0.05) are too narrow for their centres' "
+     "span [-1, 1] in double: kappa (half + h)^2 = 977 > 688"),
+    (_with(controllers={"bfasmc_nn": {"rbf_width": 0.1}}, embedded={"precision": "float"}),
+     "controllers.bfasmc_nn.rbf_width: the RBF Gaussians (width 0.1) are too narrow for their centres' "
+     "span [-1, 1] in float: kappa (half + h)^2 = 244 > 67.3"),
+    (_with(controllers={"bfasmc_nn": {"centre_min": 1.0, "centre_max": -1.0}}),
+     "controllers.bfasmc_nn.centre_min: centre_max (-1) must exceed centre_min (1)"),
 ]
 
 

@@ -50,7 +50,8 @@ def declare(n: int, nodes: int) -> ControlLaw:
         scalar("centre_min", -1.0, "first RBF centre: c_j = linspace(centre_min, centre_max, nodes) "
                "on every normalised input [-]"),
         scalar("centre_max", 1.0, "last RBF centre [-]"),
-        scalar("rbf_width", 2.0, "RBF Gaussian width b (the paper's W_i = 2) [-]"),
+        scalar("rbf_width", 2.0, "RBF Gaussian width b (the paper's W_i = 2); the layer needs "
+               "kappa (half + h)^2 <= 67.3 in float, 688 in double, kappa = 2n/(2 b^2) (docs/controllers.md) [-]"),
         Field("x_scale", (2 * n,), "RBF input scale: x = [e; e'] ./ x_scale [rad, rad/s]",
               (0.5,) * n + (1.0,) * n),
         scalar("eta", 20.0, "RBF learning rate eta [N m/(rad s)]"),
@@ -117,7 +118,9 @@ def diagonal_gaussians(law: ControlLaw, g, x, nodes: int, ratios) -> list:
     upper half from the top down, the lower half from the first offset <= 0 down.  Every
     ratio of the lower run and, beyond the grid, of the upper one is < 1: no overflow, and
     a start underflows only when its whole run is below it (inside the grid each start is
-    within exp(-kappa (half + spacing)^2) of the common factor).  Two runs halve the chain:
+    within exp(-kappa (half + spacing)^2) of the common factor, so layouts with
+    kappa (half + spacing)^2 near the precision's exponent range lose nodes: runtime/rbf_layout.py
+    refuses them).  Two runs halve the chain:
     node k of a run carries k ratio and k(k-1)/2 step roundings (tests/test_bfasmc_rbf.py
     bounds them).  ``ratios`` are ``grid_ratios``' two parameter-only exponentials (the law
     holds them in its state): the step q of the ratios, and q^(nodes//2), which turns the

@@ -46,7 +46,7 @@ typedef struct {
     paper_drone_arm_real phi_frac[2];  /* reaching-phase tanh width phi as a fraction of eps [-] */
     paper_drone_arm_real centre_min;  /* first RBF centre: c_j = linspace(centre_min, centre_max, nodes) on every normalised input [-] */
     paper_drone_arm_real centre_max;  /* last RBF centre [-] */
-    paper_drone_arm_real rbf_width;  /* RBF Gaussian width b (the paper's W_i = 2) [-] */
+    paper_drone_arm_real rbf_width;  /* RBF Gaussian width b (the paper's W_i = 2); the layer needs kappa (half + h)^2 <= 67.3 in float, 688 in double, kappa = 2n/(2 b^2) (docs/controllers.md) [-] */
     paper_drone_arm_real x_scale[4];  /* RBF input scale: x = [e; e'] ./ x_scale [rad, rad/s] */
     paper_drone_arm_real eta;  /* RBF learning rate eta [N m/(rad s)] */
     paper_drone_arm_real sigma_w;  /* sigma-modification of the weight update [rad/(N m)] */
