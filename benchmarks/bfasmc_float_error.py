@@ -6,8 +6,10 @@ near and far from the RBF centres, weight columns of norm 9.99 against w_max = 1
 [0, 1]) and prints the largest and the 99th-percentile |float - double| of the torque and of
 Gamma_hat.  --against REV does the same for the generated C of a git revision (for example
 the commit before the RBF layer changed), so that both are measured in the same run.
+--fused adds a row for the float build with fused multiply-add (-mfma -ffp-contract=fast, as
+an M4F build with GCC's GNU C default contracts into VFMA), against the same unfused double.
 
-    python benchmarks/bfasmc_float_error.py [--against REV]
+    python benchmarks/bfasmc_float_error.py [--against REV] [--fused]
 """
 from __future__ import annotations
 
@@ -71,18 +73,21 @@ int main(void)
 """
 
 
-def run(folder: Path, single: bool) -> np.ndarray:
+FUSED = ["-mfma", "-ffp-contract=fast"]       # after FLAGS: the later -ffp-contract wins
+
+
+def run(folder: Path, single: bool, extra=()) -> np.ndarray:
     exe = folder / ("float" if single else "double")
     define = ["-DPAPER_ARM_USE_FLOAT"] if single else []
-    subprocess.run(["gcc", *FLAGS, *define, f"-DSAMPLES={SAMPLES}", f"-I{folder}", str(folder / "main.c"),
+    subprocess.run(["gcc", *FLAGS, *extra, *define, f"-DSAMPLES={SAMPLES}", f"-I{folder}", str(folder / "main.c"),
                     str(folder / "paper_arm_control.c"), "-lm", "-o", str(exe)], check=True)
     out = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
     return np.array([[float(x) for x in line.split()] for line in out.splitlines()])
 
 
-def measure(folder: Path) -> dict:
+def measure(folder: Path, float_flags=()) -> dict:
     (folder / "main.c").write_text(MAIN)
-    difference = np.abs(run(folder, True) - run(folder, False))
+    difference = np.abs(run(folder, True, float_flags) - run(folder, False))
     return {name: (difference[:, cols].max(), np.percentile(difference[:, cols], 99))
             for name, cols in (("tau", slice(0, 2)), ("gamma_hat", slice(2, 4)))}
 
@@ -98,21 +103,24 @@ def from_git(revision: str, folder: Path) -> Path:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--against", metavar="REV", help="also measure generated/paper_arm of this git revision")
+    parser.add_argument("--fused", action="store_true", help="also this tree's float build with fused multiply-add")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         now = Path(tmp) / "now"
         now.mkdir()
         for name in FILES:
             (now / name).write_text((ROOT / "generated" / "paper_arm" / name).read_text())
-        builds = {"this tree": now}
+        builds = {"this tree": (now, ())}
+        if args.fused:
+            builds["this tree, float fused"] = (now, FUSED)
         if args.against:
             old = Path(tmp) / "old"
             old.mkdir()
-            builds[args.against] = from_git(args.against, old)
+            builds[args.against] = (from_git(args.against, old), ())
         print(f"BFASMC-NN step, paper arm, host gcc {' '.join(FLAGS)}, {SAMPLES} states: |float - double| [N m]")
-        for label, folder in builds.items():
-            figures = measure(folder)
-            print(f"  {label:<12} " + "   ".join(f"{name} max {worst:.2e} p99 {p99:.2e}"
+        for label, (folder, float_flags) in builds.items():
+            figures = measure(folder, float_flags)
+            print(f"  {label:<22} " + "   ".join(f"{name} max {worst:.2e} p99 {p99:.2e}"
                                                 for name, (worst, p99) in figures.items()))
     return 0
 
