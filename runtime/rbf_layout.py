@@ -24,17 +24,22 @@ import numpy as np
 
 #: Largest R per precision of the controller's generated code (see the docstring).
 LIMIT = {"float": 87.3 - 20.0, "double": 708.4 - 20.0}
-#: The parameters R depends on (besides the counts of inputs and nodes).
-FIELDS = ("rbf_width", "centre_min", "centre_max")
+#: The parameters the check reads (an error names the one that was set last).
+FIELDS = ("rbf_width", "centre_min", "centre_max", "x_scale")
 
 
 def has_layer(params: dict) -> bool:
-    return all(name in params for name in FIELDS) and "x_scale" in params
+    return all(name in params for name in FIELDS)
+
+
+def _layout(params: dict) -> tuple[float, float, float]:
+    """centre_min, centre_max and rbf_width (scalars) of a parameter set."""
+    return tuple(float(np.asarray(params[name]).reshape(-1)[0]) for name in ("centre_min", "centre_max", "rbf_width"))
 
 
 def dynamic_range(params: dict, nodes: int) -> float:
     """R = kappa (half + h)^2 of a parameter set with `nodes` centres."""
-    low, high, b = (float(np.asarray(params[name]).reshape(-1)[0]) for name in ("centre_min", "centre_max", "rbf_width"))
+    low, high, b = _layout(params)
     inputs = np.asarray(params["x_scale"]).size
     kappa = inputs / (2.0 * b * b)
     span = high - low
@@ -43,7 +48,7 @@ def dynamic_range(params: dict, nodes: int) -> float:
 
 def problem(params: dict, nodes: int, precision: str) -> str | None:
     """None when the layer is exact in `precision`, else why not (one line, for an error)."""
-    low, high, b = (float(np.asarray(params[name]).reshape(-1)[0]) for name in ("centre_min", "centre_max", "rbf_width"))
+    low, high, b = _layout(params)
     if not b > 0:
         return f"rbf_width must be > 0, got {b:g}"
     if not high > low:
