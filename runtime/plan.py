@@ -229,8 +229,10 @@ def _layout_source(study: Study, law: str, choice) -> tuple[str, str]:
         return "--set", f"{law}.{name}"
     if (name := set_by((study.controllers or {}).get(law, {}))) is not None:
         return study.source, f"controllers.{law}.{name}"
-    if isinstance(choice, tuple) and (name := set_by(choice[2].get(law, {}))) is not None:
-        return str(choice[1]), f"{law}.{name}"
+    if isinstance(choice, tuple):                       # a gains file, as _params reads it
+        _, path, overrides = choice
+        if (name := set_by(overrides.get(law, {}))) is not None:
+            return str(path), f"{law}.{name}"
     return study.source, f"controllers.{law}"
 
 
