@@ -110,7 +110,8 @@ class Program:
 
 
 def lower(spec: FunctionSpec, graph: Graph) -> Program:
-    """Dead-code elimination, one CSE, topological order, renaming."""
+    """Dead-code elimination, one CSE, topological order (the inputs' sines and cosines
+    first), renaming."""
     defs = _needed_definitions(graph, [e for out in spec.outputs for e in out.expressions])
     def_symbols = list(defs)
     exprs = [defs[s] for s in def_symbols] + [sp.sympify(e) for out in spec.outputs for e in out.expressions]
@@ -119,7 +120,8 @@ def lower(spec: FunctionSpec, graph: Graph) -> Program:
         assignments = dict(replacements)
         assignments.update(zip(def_symbols, reduced[:len(def_symbols)]))
         flat_outputs = reduced[len(def_symbols):]
-        ordered = _topological(assignments, flat_outputs)
+        ordered = _trig_of_inputs_first(_topological(assignments, flat_outputs),
+                                        {s for a in spec.inputs for s in a.symbols})
         # Bare aliases (t = u) left by the CSE are substituted away; the others are renamed t0, t1...
         rename, temporaries = {}, []
         for old, expr in ordered:
@@ -217,6 +219,37 @@ def _topological(assignments: dict, roots) -> list:
             stack.append((sym, True))
             stack.extend((d, False) for d in reversed(symbols_in(assignments[sym])) if d not in done)
     return order
+
+
+def _trig_of_inputs_first(ordered: list, inputs: set) -> list:
+    """The sines and cosines that depend on the inputs alone (with what they need), moved to
+    the top, the rest in the same order.
+
+    In first-use order each joint's sin and cos sits inside the recursion, right before the
+    link that needs it, and waits on nothing but still delays that link by its own latency
+    (a range reduction and two polynomials, some 50 cycles).  At the top they are
+    independent of each other and of the recursion, so an out-of-order processor overlaps
+    them: the Panda's inverse dynamics went from 240 to 212 ns (own sin and cos, -O3
+    -march=native; benchmarks/bench_pinocchio.py times it against Pinocchio), and on the
+    Cortex-M4F the counts stayed within a few instructions (benchmarks/qemu_instructions.py).
+    No operation is added or removed.  The temporaries are numbered in the new order, and the
+    printers order a sum's terms by name, so a sum of three or more terms may be added in
+    another order than before: the same value to rounding, not always to the bit."""
+    definition = dict(ordered)
+    input_only, hoisted = set(inputs), set()
+    for sym, expr in ordered:
+        if sp.sympify(expr).free_symbols <= input_only:
+            input_only.add(sym)
+            if isinstance(expr, (sp.sin, sp.cos)):
+                hoisted.add(sym)
+    wanted = list(hoisted)
+    while wanted:                        # what the hoisted ones need: input-only too
+        for dep in sp.sympify(definition[wanted.pop()]).free_symbols - inputs:
+            if dep not in hoisted:
+                hoisted.add(dep)
+                wanted.append(dep)
+    return ([(s, e) for s, e in ordered if s in hoisted]
+            + [(s, e) for s, e in ordered if s not in hoisted])
 
 
 # ---- operation counts ----------------------------------------------------------------------

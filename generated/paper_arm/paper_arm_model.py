@@ -140,16 +140,16 @@ def gravity_torque_flat(q0: float, q1: float) -> tuple[float, ...]:
     that call it every step): a record is a flat tuple of its fields' elements in struct
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
     t0 = sin(q1)
-    t1 = 0.05740000000000001*t0
-    t2 = sin(q0)
-    t3 = 9.8*t2
-    t4 = cos(q1)
-    t5 = 0.05740000000000001*t4
-    t6 = t5 + 0.033491
-    t7 = cos(q0)
-    t8 = 9.8*t7
-    t9 = t1*t3 - t6*t8
-    t10 = t0*t3 - t4*t8
+    t1 = sin(q0)
+    t2 = cos(q1)
+    t3 = cos(q0)
+    t4 = 0.05740000000000001*t0
+    t5 = 9.8*t1
+    t6 = 0.05740000000000001*t2
+    t7 = t6 + 0.033491
+    t8 = 9.8*t3
+    t9 = t4*t5 - t7*t8
+    t10 = t0*t5 - t2*t8
     t11 = 0.05740000000000001*t10
     return (-t9, -t11)
 
@@ -200,26 +200,26 @@ def inverse_dynamics_flat(
     """inverse_dynamics on plain Python numbers, without checks or arrays (for loops
     that call it every step): a record is a flat tuple of its fields' elements in struct
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
-    t0 = 0.002*dq0 + 0.01*(1.0 if dq0 > 0.0 else (-1.0 if dq0 < 0.0 else 0.0))
-    t1 = cos(q0)
-    t2 = 9.8*t1
-    t3 = 0.0035991330000000005*ddq0 + 0.033491*t2
-    t4 = sin(q1)
-    t5 = sin(q0)
-    t6 = 9.8*t5
-    t7 = (dq0*dq0)
-    t8 = cos(q1)
-    t9 = t4*(t6 - 0.113*t7) - t8*(0.113*ddq0 + t2)
+    t0 = cos(q0)
+    t1 = sin(q1)
+    t2 = sin(q0)
+    t3 = cos(q1)
+    t4 = 0.002*dq0 + 0.01*(1.0 if dq0 > 0.0 else (-1.0 if dq0 < 0.0 else 0.0))
+    t5 = 9.8*t0
+    t6 = 0.0035991330000000005*ddq0 + 0.033491*t5
+    t7 = 9.8*t2
+    t8 = (dq0*dq0)
+    t9 = t1*(t7 - 0.113*t8) - t3*(0.113*ddq0 + t5)
     t10 = ddq0 + ddq1
     t11 = -0.016880000000000003*t10 + 0.05740000000000001*t9
     t12 = dq0 + dq1
     t13 = (t12*t12)
     t14 = 0.05740000000000001*t13
     t15 = 0.05740000000000001*t10
-    t16 = t14*t4 - t15*t8
+    t16 = t1*t14 - t15*t3
     t17 = t11 + 0.113*t16
-    t18 = -t17 + t3
-    t19 = t0 + t18
+    t18 = -t17 + t6
+    t19 = t18 + t4
     t20 = 0.002*dq1 + 0.01*(1.0 if dq1 > 0.0 else (-1.0 if dq1 < 0.0 else 0.0))
     t21 = -t11 + t20
     return (t19, t21)
@@ -251,25 +251,25 @@ def forward_dynamics_flat(
     """forward_dynamics on plain Python numbers, without checks or arrays (for loops
     that call it every step): a record is a flat tuple of its fields' elements in struct
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
-    t0 = 0.002*dq0 + 0.01*(1.0 if dq0 > 0.0 else (-1.0 if dq0 < 0.0 else 0.0))
-    t1 = cos(q0)
-    t2 = 9.8*t1
-    t3 = 0.033491*t2
-    t4 = cos(q1)
-    t5 = sin(q1)
-    t6 = sin(q0)
-    t7 = 9.8*t6
+    t0 = cos(q0)
+    t1 = cos(q1)
+    t2 = sin(q1)
+    t3 = sin(q0)
+    t4 = 0.002*dq0 + 0.01*(1.0 if dq0 > 0.0 else (-1.0 if dq0 < 0.0 else 0.0))
+    t5 = 9.8*t0
+    t6 = 0.033491*t5
+    t7 = 9.8*t3
     t8 = (dq0*dq0)
-    t9 = -t2*t4 + t5*(t7 - 0.113*t8)
+    t9 = -t1*t5 + t2*(t7 - 0.113*t8)
     t10 = 0.05740000000000001*t9
     t11 = dq0 + dq1
     t12 = (t11*t11)
     t13 = 0.05740000000000001*t12
-    t14 = t13*t5
+    t14 = t13*t2
     t15 = t10 + 0.113*t14
-    t16 = -t15 + t3
-    t17 = t0 + t16 - tau0
-    t18 = 0.05740000000000001*t4
+    t16 = -t15 + t6
+    t17 = t16 + t4 - tau0
+    t18 = 0.05740000000000001*t1
     t19 = 0.226*t18 + 0.016880000000000003
     t20 = t19 + 0.0035991330000000005
     t21 = (1.0/t20)
@@ -339,16 +339,16 @@ def jacobian_flat(q0: float, q1: float) -> tuple[float, ...]:
     that call it every step): a record is a flat tuple of its fields' elements in struct
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
     t0 = sin(q0)
-    t1 = 0.113*t0
-    t2 = cos(q1)
-    t3 = 0.4*t2
-    t4 = cos(q0)
-    t5 = sin(q1)
-    t6 = 0.4*t5
-    t7 = t0*t3 + t1 + t4*t6
-    t8 = -t1 + t7
-    t9 = 0.113*t4
-    t10 = -t0*t6 + t3*t4 + t9
+    t1 = cos(q1)
+    t2 = cos(q0)
+    t3 = sin(q1)
+    t4 = 0.113*t0
+    t5 = 0.4*t1
+    t6 = 0.4*t3
+    t7 = t0*t5 + t2*t6 + t4
+    t8 = -t4 + t7
+    t9 = 0.113*t2
+    t10 = -t0*t6 + t2*t5 + t9
     t11 = -t10 + t9
     return (-t7, -t8, t10, -t11, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0)
 
@@ -407,24 +407,24 @@ def regressor_flat(
     that call it every step): a record is a flat tuple of its fields' elements in struct
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
     t0 = cos(q0)
-    t1 = 9.8*t0
-    t2 = sin(q0)
-    t3 = 9.8*t2
-    t4 = ddq0 + ddq1
-    t5 = (dq0*dq0)
-    t6 = t3 - 0.113*t5
-    t7 = sin(q1)
-    t8 = 0.113*ddq0 + t1
-    t9 = cos(q1)
-    t10 = t6*t7 - t8*t9
+    t1 = sin(q0)
+    t2 = sin(q1)
+    t3 = cos(q1)
+    t4 = 9.8*t0
+    t5 = 9.8*t1
+    t6 = ddq0 + ddq1
+    t7 = (dq0*dq0)
+    t8 = t5 - 0.113*t7
+    t9 = 0.113*ddq0 + t4
+    t10 = t2*t8 - t3*t9
     t11 = dq0 + dq1
     t12 = (t11*t11)
-    t13 = t12*t7 - t4*t9
+    t13 = t12*t2 - t3*t6
     t14 = t10 + 0.113*t13
-    t15 = t6*t9 + t7*t8
-    t16 = t12*t9 + t4*t7
+    t15 = t2*t9 + t3*t8
+    t16 = t12*t3 + t2*t6
     t17 = t15 + 0.113*t16
-    return (ddq0, t1, -t3, t4, -t14, -t17, dq0, 0.0, (1.0 if dq0 > 0.0 else (-1.0 if dq0 < 0.0 else 0.0)), 0.0, 0.0, 0.0, 0.0, t4, -t10, -t15, 0.0, dq1, 0.0, (1.0 if dq1 > 0.0 else (-1.0 if dq1 < 0.0 else 0.0)))
+    return (ddq0, t4, -t5, t6, -t14, -t17, dq0, 0.0, (1.0 if dq0 > 0.0 else (-1.0 if dq0 < 0.0 else 0.0)), 0.0, 0.0, 0.0, 0.0, t6, -t10, -t15, 0.0, dq1, 0.0, (1.0 if dq1 > 0.0 else (-1.0 if dq1 < 0.0 else 0.0)))
 
 
 def regressor(q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> np.ndarray:

@@ -935,35 +935,35 @@ def computed_torque_step_flat(
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
     p_wn_0, p_wn_1, p_zeta_0, p_zeta_1, _, p_tau_max_0, p_tau_max_1 = params
     s_tau_prev_0, s_tau_prev_1, s_faults_0 = state
-    t0 = (-_INF < ddqr0 < _INF) and (-_INF < ddqr1 < _INF) and (-_INF < dq0 < _INF) and (-_INF < dq1 < _INF) and (-_INF < dqr0 < _INF) and (-_INF < dqr1 < _INF) and (-_INF < q0 < _INF) and (-_INF < q1 < _INF) and (-_INF < qr0 < _INF) and (-_INF < qr1 < _INF) and (-_INF < t < _INF)
-    t1 = -ddqr0 + (p_wn_0*p_wn_0)*(q0 - qr0) + 2.0*p_wn_0*p_zeta_0*(dq0 - dqr0)
-    t2 = (cos(q0) if -_INF < q0 < _INF else _NAN)
-    t3 = 9.8*t2
-    t4 = 0.0035991330000000005*t1 - 0.033491*t3
-    t5 = (sin(q1) if -_INF < q1 < _INF else _NAN)
-    t6 = (sin(q0) if -_INF < q0 < _INF else _NAN)
-    t7 = 9.8*t6
-    t8 = (dq0*dq0)
-    t9 = (cos(q1) if -_INF < q1 < _INF else _NAN)
-    t10 = t5*(t7 - 0.113*t8) - t9*(-0.113*t1 + t3)
-    t11 = -ddqr1 + (p_wn_1*p_wn_1)*(q1 - qr1) + 2.0*p_wn_1*p_zeta_1*(dq1 - dqr1) + t1
+    t0 = (cos(q0) if -_INF < q0 < _INF else _NAN)
+    t1 = (sin(q1) if -_INF < q1 < _INF else _NAN)
+    t2 = (sin(q0) if -_INF < q0 < _INF else _NAN)
+    t3 = (cos(q1) if -_INF < q1 < _INF else _NAN)
+    t4 = (-_INF < ddqr0 < _INF) and (-_INF < ddqr1 < _INF) and (-_INF < dq0 < _INF) and (-_INF < dq1 < _INF) and (-_INF < dqr0 < _INF) and (-_INF < dqr1 < _INF) and (-_INF < q0 < _INF) and (-_INF < q1 < _INF) and (-_INF < qr0 < _INF) and (-_INF < qr1 < _INF) and (-_INF < t < _INF)
+    t5 = -ddqr0 + (p_wn_0*p_wn_0)*(q0 - qr0) + 2.0*p_wn_0*p_zeta_0*(dq0 - dqr0)
+    t6 = 9.8*t0
+    t7 = 0.0035991330000000005*t5 - 0.033491*t6
+    t8 = 9.8*t2
+    t9 = (dq0*dq0)
+    t10 = t1*(t8 - 0.113*t9) - t3*(-0.113*t5 + t6)
+    t11 = -ddqr1 + (p_wn_1*p_wn_1)*(q1 - qr1) + 2.0*p_wn_1*p_zeta_1*(dq1 - dqr1) + t5
     t12 = 0.05740000000000001*t10 + 0.016880000000000003*t11
     t13 = dq0 + dq1
     t14 = (t13*t13)
     t15 = 0.05740000000000001*t14
     t16 = 0.05740000000000001*t11
-    t17 = t15*t5 + t16*t9
+    t17 = t1*t15 + t16*t3
     t18 = t12 + 0.113*t17
-    t19 = t18 + t4
+    t19 = t18 + t7
     t20 = 0.002*dq0 + 0.01*(1.0 if dq0 > 0.0 else (-1.0 if dq0 < 0.0 else 0.0))
     t21 = t19 - t20
     t22 = -t21
-    t23 = ((p_tau_max_0 if (p_tau_max_0 <= t22) else (t22 if (p_tau_max_0 > t21) else -p_tau_max_0)) if t0 else s_tau_prev_0)
+    t23 = ((p_tau_max_0 if (p_tau_max_0 <= t22) else (t22 if (p_tau_max_0 > t21) else -p_tau_max_0)) if t4 else s_tau_prev_0)
     t24 = 0.002*dq1 + 0.01*(1.0 if dq1 > 0.0 else (-1.0 if dq1 < 0.0 else 0.0))
     t25 = t12 - t24
     t26 = -t25
-    t27 = ((p_tau_max_1 if (p_tau_max_1 <= t26) else (t26 if (p_tau_max_1 > t25) else -p_tau_max_1)) if t0 else s_tau_prev_1)
-    return (t23, t27, (s_faults_0 + 1 if not t0 and (s_faults_0 < 2147483647) else s_faults_0)), (t23, t27)
+    t27 = ((p_tau_max_1 if (p_tau_max_1 <= t26) else (t26 if (p_tau_max_1 > t25) else -p_tau_max_1)) if t4 else s_tau_prev_1)
+    return (t23, t27, (s_faults_0 + 1 if not t4 and (s_faults_0 < 2147483647) else s_faults_0)), (t23, t27)
 
 
 def computed_torque_step(
@@ -1061,26 +1061,26 @@ def pd_gravity_step_flat(
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
     p_kp_0, p_kp_1, p_kd_0, p_kd_1, _, p_tau_max_0, p_tau_max_1 = params
     s_tau_prev_0, s_tau_prev_1, s_faults_0 = state
-    t0 = (-_INF < ddqr0 < _INF) and (-_INF < ddqr1 < _INF) and (-_INF < dq0 < _INF) and (-_INF < dq1 < _INF) and (-_INF < dqr0 < _INF) and (-_INF < dqr1 < _INF) and (-_INF < q0 < _INF) and (-_INF < q1 < _INF) and (-_INF < qr0 < _INF) and (-_INF < qr1 < _INF) and (-_INF < t < _INF)
-    t1 = (sin(q1) if -_INF < q1 < _INF else _NAN)
-    t2 = 0.05740000000000001*t1
-    t3 = (sin(q0) if -_INF < q0 < _INF else _NAN)
-    t4 = 9.8*t3
-    t5 = (cos(q1) if -_INF < q1 < _INF else _NAN)
-    t6 = 0.05740000000000001*t5
-    t7 = t6 + 0.033491
-    t8 = (cos(q0) if -_INF < q0 < _INF else _NAN)
-    t9 = 9.8*t8
-    t10 = t2*t4 - t7*t9
+    t0 = (sin(q1) if -_INF < q1 < _INF else _NAN)
+    t1 = (sin(q0) if -_INF < q0 < _INF else _NAN)
+    t2 = (cos(q1) if -_INF < q1 < _INF else _NAN)
+    t3 = (cos(q0) if -_INF < q0 < _INF else _NAN)
+    t4 = (-_INF < ddqr0 < _INF) and (-_INF < ddqr1 < _INF) and (-_INF < dq0 < _INF) and (-_INF < dq1 < _INF) and (-_INF < dqr0 < _INF) and (-_INF < dqr1 < _INF) and (-_INF < q0 < _INF) and (-_INF < q1 < _INF) and (-_INF < qr0 < _INF) and (-_INF < qr1 < _INF) and (-_INF < t < _INF)
+    t5 = 0.05740000000000001*t0
+    t6 = 9.8*t1
+    t7 = 0.05740000000000001*t2
+    t8 = t7 + 0.033491
+    t9 = 9.8*t3
+    t10 = t5*t6 - t8*t9
     t11 = p_kd_0*(dq0 - dqr0) + p_kp_0*(q0 - qr0) + t10
     t12 = -t11
-    t13 = ((p_tau_max_0 if (p_tau_max_0 <= t12) else (t12 if (p_tau_max_0 > t11) else -p_tau_max_0)) if t0 else s_tau_prev_0)
-    t14 = t1*t4 - t5*t9
+    t13 = ((p_tau_max_0 if (p_tau_max_0 <= t12) else (t12 if (p_tau_max_0 > t11) else -p_tau_max_0)) if t4 else s_tau_prev_0)
+    t14 = t0*t6 - t2*t9
     t15 = 0.05740000000000001*t14
     t16 = p_kd_1*(dq1 - dqr1) + p_kp_1*(q1 - qr1) + t15
     t17 = -t16
-    t18 = ((p_tau_max_1 if (p_tau_max_1 <= t17) else (t17 if (p_tau_max_1 > t16) else -p_tau_max_1)) if t0 else s_tau_prev_1)
-    return (t13, t18, (s_faults_0 + 1 if not t0 and (s_faults_0 < 2147483647) else s_faults_0)), (t13, t18)
+    t18 = ((p_tau_max_1 if (p_tau_max_1 <= t17) else (t17 if (p_tau_max_1 > t16) else -p_tau_max_1)) if t4 else s_tau_prev_1)
+    return (t13, t18, (s_faults_0 + 1 if not t4 and (s_faults_0 < 2147483647) else s_faults_0)), (t13, t18)
 
 
 def pd_gravity_step(
