@@ -12,7 +12,7 @@ from .codegen.module import Module
 from .codegen.program import Program, lower
 from .codegen.render import render_module
 from .control import flight, gains, registry
-from .control.law import ControlSymbols, with_defaults, wrap_law
+from .control.law import ControlSymbols, domains, with_defaults, wrap_law
 from .control.specs import control_specs
 from .input.robot import Robot, RobotFileError
 from .mechanics.aerial_model import aerial_constants, aerial_specs
@@ -54,6 +54,7 @@ class Derived:
     gain_sets: dict = field(default_factory=dict)
     input_gain_range: dict = field(default_factory=dict)
     tunable: dict = field(default_factory=dict)            # TUNABLE: law -> field -> bounds
+    domains: dict = field(default_factory=dict)            # DOMAINS: law -> field -> domain
     warnings: list[str] = field(default_factory=list)
     base_parameters: BaseParameters | None = None           # the regressor's (docs/identification.md)
 
@@ -156,7 +157,9 @@ def derive_all(robot: Robot, progress: Progress = lambda message: None,
         design = gains.design(ranges, limits, DEFAULT_SAMPLE_TIME)
         derived.gain_sets = gains.gain_sets([law for _, law in wrapped], design)
         derived.input_gain_range = gains.input_gain_range(ranges)
-        derived.tunable = registry.tunable_bounds([entry for entry, _ in wrapped], derived.gain_sets["robot"])
+        derived.domains = {law.name: domains(law) for _, law in wrapped}
+        derived.tunable = registry.tunable_bounds([entry for entry, _ in wrapped], derived.gain_sets["robot"],
+                                                  derived.domains)
         derived.warnings = gains.input_gain_warnings(robot.name, derived.gain_sets, ranges)
         timings["gains"] = time.perf_counter() - t
         control = []
@@ -176,7 +179,7 @@ def run(robot: Robot, progress: Progress = lambda message: None,
     d = derive_all(robot, progress, controllers)
     progress("writing code")
     constants = (("GAIN_SETS", d.gain_sets), ("INPUT_GAIN_RANGE", d.input_gain_range),
-                 ("TUNABLE", d.tunable)) if d.laws else ()
+                 ("TUNABLE", d.tunable), ("DOMAINS", d.domains)) if d.laws else ()
     modules = [Module(robot.name, "model", f"dynamics and kinematics of {robot.name}", tuple(d.programs), robot.dof,
                       constants=(("BASE_PARAMETERS", d.base_parameters.count),
                                  ("BASE_PARAMETER_NAMES", list(d.base_parameters.names))))]

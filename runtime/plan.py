@@ -13,6 +13,7 @@ import numpy as np
 import yaml
 
 from .. import fields as f
+from ..domains import Domain
 from . import gains as gain_sets
 from . import rbf_layout, references
 from .embedded.settings import Embedded, parse_embedded
@@ -187,20 +188,23 @@ def load_gains_file(path: Path, source: str, where: str) -> dict:
 
 
 def _params(study: Study, robot: RobotFiles, law: str, choice, fail) -> dict:
-    """X_init() with the gain set applied, then the study's overrides, the sample time last."""
+    """X_init() with the gain set applied, then the study's overrides, the sample time last;
+    every gain given is checked against its domain (DOMAINS of the control module)."""
+    domains = getattr(python_control(robot), "DOMAINS", {}).get(law, {})
     if isinstance(choice, tuple):                       # a gains file on top of the robot set
         _, path, overrides = choice
         params = gain_sets.named(robot, law, "robot")
         unknown = [name for name in overrides if name not in laws(robot)]
         if unknown:
             raise StudyFileError(path, unknown[0], f"unknown controller; {robot.name} has {', '.join(laws(robot))}")
-        params = apply_overrides(params, overrides.get(law, {}), law, lambda w, m: StudyFileError(path, w, m))
+        params = apply_overrides(params, overrides.get(law, {}), law, lambda w, m: StudyFileError(path, w, m),
+                                 domains=domains)
     else:
         params = gain_sets.named(robot, law, choice)
     params = apply_overrides(params, (study.controllers or {}).get(law, {}), law,
-                             lambda w, m: StudyFileError(study.source, f"controllers.{w}", m))
+                             lambda w, m: StudyFileError(study.source, f"controllers.{w}", m), domains=domains)
     params = apply_overrides(params, study.overrides.get(law, {}), law,
-                             lambda w, m: StudyFileError("--set", w, m))
+                             lambda w, m: StudyFileError("--set", w, m), domains=domains)
     params["dt"] = study.dt           # the controller's discretisation follows the period
     return params
 
@@ -236,9 +240,12 @@ def _layout_source(study: Study, law: str, choice) -> tuple[str, str]:
     return study.source, f"controllers.{law}"
 
 
-def apply_overrides(params: dict, overrides: dict, law: str, error, fixed=("dt",)) -> dict:
+def apply_overrides(params: dict, overrides: dict, law: str, error, fixed=("dt",),
+                    domains: dict | None = None) -> dict:
     """params with each field replaced; a scalar applies to every element of the field.
-    fixed: fields a study may not set this way (an arm law's dt is the study's period)."""
+    fixed: fields a study may not set this way (an arm law's dt is the study's period).
+    domains: DOMAINS[law] of the control module (field -> Domain.as_dict()): a value outside
+    its field's domain is an error."""
     out = dict(params)
     for name, value in overrides.items():
         where = f"{law}.{name}"
@@ -258,6 +265,11 @@ def apply_overrides(params: dict, overrides: dict, law: str, error, fixed=("dt",
             raise error(where, f"expected one number or {int(np.prod(shape)) if shape else 1}, got {given.size}")
         if not np.all(np.isfinite(out[name])):
             raise error(where, "expected finite numbers")
+        if name in (domains or {}):
+            domain = Domain.from_dict(domains[name])
+            bad = domain.first_outside(np.ravel(out[name]))
+            if bad is not None:
+                raise error(where, f"{bad:g} is outside the gain's domain: expected {domain.describe()}")
     return out
 
 
@@ -324,7 +336,8 @@ def _check_flight_gains(study: Study, robot: RobotFiles, fail) -> None:
     from .models import python_flight_control
     defaults = python_flight_control(robot).flight_init()
     params = apply_overrides(defaults, study.platform.flight_gains, "platform.flight_gains",
-                             lambda where, message: StudyFileError(study.source, where, message), fixed=())
+                             lambda where, message: StudyFileError(study.source, where, message), fixed=(),
+                             domains=getattr(python_flight_control(robot), "FLIGHT_DOMAINS", {}))
     flight_dt = float(params.get("dt", study.dt))
     ratio = flight_dt / study.dt
     if not (ratio >= 1 - 1e-9 and abs(ratio - round(ratio)) <= 1e-9 * ratio):

@@ -89,6 +89,12 @@ def test_a_platform_study_needs_a_robot_with_a_platform_and_known_flight_gains()
         resolve(parse(_study(platform={"flight_gains": {"kx": 3}}), "s.yaml"))
     with pytest.raises(StudyFileError, match=r"platform.flight_gains.dt: .*whole multiple of the study's dt"):
         resolve(parse(_study(platform={"flight_gains": {"dt": 0.00025}}), "s.yaml"))
+    with pytest.raises(StudyFileError, match=r"platform.flight_gains.k_x: -1 is outside the gain's domain: "
+                                             r"expected > 0"):
+        resolve(parse(_study(platform={"flight_gains": {"k_x": [4.0, -1.0, 4.0]}}), "s.yaml"))
+    with pytest.raises(StudyFileError, match=r"platform.flight_gains.heading_sine_min: 1 is outside the "
+                                             r"gain's domain: expected in \(0, 1\)"):
+        resolve(parse(_study(platform={"flight_gains": {"heading_sine_min": 1.0}}), "s.yaml"))
     with pytest.raises(StudyFileError, match=r"platform: .*variants and plant changes are not supported"):
         resolve(parse(_study(plant={"mass_scale": 1.3}), "s.yaml"))
 

@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import json
 import textwrap
+from pathlib import Path
 
+import numpy as np
 import pytest
 import sympy as sp
 from talon_robotics.derive.codegen.program import (
@@ -16,15 +18,22 @@ from talon_robotics.derive.codegen.program import (
 )
 from talon_robotics.derive.control import registry
 from talon_robotics.derive.control.law import (
+    POSITIVE,
+    SWITCH,
     ControlLaw,
     ControlSymbols,
+    Domain,
     Field,
     LawError,
+    between,
+    with_defaults,
     wrap_law,
 )
 from talon_robotics.derive.input.robot import EMBEDDED_ROBOTS
 from talon_robotics.derive.mechanics.graph import Graph
 from talon_robotics.runtime.models import import_by_path
+
+ROOT = Path(__file__).resolve().parent.parent
 
 LAW_MODULE = '''
 """A PD law with gravity compensation, written as a user would add one."""
@@ -128,12 +137,65 @@ def _law(n=2):
     (lambda law: setattr(law, "tau", [0]), "law 'bad': the torque has 1 entries for 2 joints"),
     (lambda law: law.params.append(Field("k", (2,), "again", (1.0, 1.0))), "law 'bad': two parameters are named 'k'"),
     (lambda law: law.params.append(Field("m", (2,), "short", (1.0,))), "law 'bad': parameter 'm' has size 2 but 1 default"),
-], ids=["missing update", "extra update", "update size", "torque size", "duplicate", "default size"])
+    (lambda law: law.params.append(Field("g", (2,), "exponent", (1.5, 2.0), domain=between(1, 2))),
+     r"law 'bad': the default 2 of parameter 'g' is outside its domain \(in \(1, 2\)\)"),
+], ids=["missing update", "extra update", "update size", "torque size", "duplicate", "default size",
+        "default outside the domain"])
 def test_a_law_whose_update_does_not_match_its_state_fails_naming_the_law(break_it, message):
     law = _law()
     break_it(law)
     with pytest.raises(LawError, match=message):
         wrap_law(law, ControlSymbols(2), [1.0, 1.0], 1e-3)
+
+
+def test_new_defaults_outside_the_domain_fail_naming_the_field():
+    law = _law()
+    law.params[0] = Field("k", (2,), "gain", (1.0, 1.0), domain=POSITIVE)
+    assert with_defaults(law, {"k": [2.0, 3.0]}).params[0].default == (2.0, 3.0)
+    with pytest.raises(LawError, match=r"law 'bad': default -1 of 'k' is outside its domain \(> 0\)"):
+        with_defaults(law, {"k": [2.0, -1.0]})
+
+
+def test_domains_contain_and_describe_their_values():
+    assert [Domain(0.0).contains(x) for x in (-1e-300, 0.0, 5.0)] == [False, True, True]
+    assert [POSITIVE.contains(x) for x in (0.0, 1e-300, float("inf"), float("nan"))] == [False, True, True, False]
+    assert [between(1, 2).contains(x) for x in (1.0, 1.5, 2.0)] == [False, True, False]
+    assert [SWITCH.contains(x) for x in (0.0, 1.0, 0.5)] == [True, True, False]
+    assert (POSITIVE.describe(), Domain(0.0).describe(), between(0, 1).describe(), SWITCH.describe(),
+            Domain(high=3.0, high_open=True).describe(), Domain().describe()) == \
+        ("> 0", ">= 0", "in (0, 1)", "0 or 1", "< 3", "any real number")
+    for domain in (POSITIVE, Domain(0.0), between(1, 2), SWITCH, Domain(-1.0, 2.0, high_open=True)):
+        assert Domain.from_dict(domain.as_dict()) == Domain.from_dict(json.loads(json.dumps(domain.as_dict())))
+        assert Domain.from_dict(domain.as_dict()).describe() == domain.describe()
+
+
+def test_every_gain_set_and_search_box_of_the_embedded_arms_lies_in_the_domains():
+    """DOMAINS of the checked-in control modules: each arm law's parameters but the RBF
+    centres (any real; the layout check orders them) have one, and every gain set and every
+    end of every search box of `tune` lies inside."""
+    for key in ("paper_arm", "paper_drone_arm"):
+        control = import_by_path(ROOT / "generated" / key / f"{key}_control.py", f"domains_{key}")
+        for law, fields in control.DOMAINS.items():
+            declared = set(control.GAIN_SETS["paper"][law]) | {"dt", "tau_max"}
+            assert declared - set(fields) <= {"centre_min", "centre_max"}, (law, declared - set(fields))
+            for set_name, gain_set in control.GAIN_SETS.items():
+                for name, value in gain_set[law].items():
+                    domain = Domain.from_dict(fields[name]) if name in fields else Domain()
+                    assert domain.first_outside(np.ravel(value)) is None, (set_name, law, name)
+            for name, box in control.TUNABLE.get(law, {}).items():
+                ends = np.ravel([box["low"], box["high"]])
+                assert Domain.from_dict(fields[name]).first_outside(ends) is None, (law, name)
+
+
+def test_a_search_box_that_leaves_its_domain_fails_at_derivation():
+    control = import_by_path(ROOT / "generated" / "paper_arm" / "paper_arm_control.py", "domains_box")
+    entry, robot_set = registry.get("fntsmc_leso"), control.GAIN_SETS["robot"]
+    derived = registry.tunable_bounds([entry], robot_set, control.DOMAINS)
+    assert derived == {"fntsmc_leso": control.TUNABLE["fntsmc_leso"]}
+    narrower = {"fntsmc_leso": {**control.DOMAINS["fntsmc_leso"], "rho": between(0, 0.5).as_dict()}}
+    with pytest.raises(LawError, match=r"law 'fntsmc_leso': the search box of 'rho' leaves its domain "
+                                       r"\(in \(0, 0.5\)\)"):
+        registry.tunable_bounds([entry], robot_set, narrower)
 
 
 def test_an_unknown_law_name_suggests_the_closest():

@@ -76,7 +76,7 @@ def test_the_generated_models_compute_the_joint_trig_before_the_recursion():
     angle is computed before the first statement of the recursion."""
     for path in sorted((ROOT / "generated").glob("*/*_model.c")):
         text = path.read_text()
-        body = re.search(r"_inverse_dynamics\(const \w+ \*q,.*?\n\{\n(.*?)\n\}", text, re.S).group(1)
+        body = re.search(r"_inverse_dynamics\(const \w+ \*q,.*?\n\{\n(.*?)\n\}", text, re.DOTALL).group(1)
         temporaries = [line for line in body.splitlines() if re.match(r"\s+const \w+ t\d+ = ", line)]
         trig = [i for i, line in enumerate(temporaries) if re.search(r"_(SIN|COS)\(q\d+\);$", line)]
         assert trig, path

@@ -131,6 +131,19 @@ BAD = [
      "span [-1, 1] in float: kappa (half + h)^2 = 244 > 67.3"),
     (_with(controllers={"bfasmc_nn": {"centre_min": 1.0, "centre_max": -1.0}}),
      "controllers.bfasmc_nn.centre_min: centre_max (-1) must exceed centre_min (1)"),
+    # gains outside the domain where the law's maths holds (DOMAINS of the control module)
+    (_with(controllers={"bfasmc_nn": {"gam": 2.5}}),
+     "controllers.bfasmc_nn.gam: 2.5 is outside the gain's domain: expected in (1, 2)"),
+    (_with(controllers={"bfasmc_nn": {"eps": [0.005, -0.001]}}),
+     "controllers.bfasmc_nn.eps: -0.001 is outside the gain's domain: expected > 0"),
+    (_with(controllers={"fntsmc_leso": {"rho": 1.0}}),
+     "controllers.fntsmc_leso.rho: 1 is outside the gain's domain: expected in (0, 1)"),
+    (_with(controllers={"ladrc": {"setpoint_form": 0.5}}),
+     "controllers.ladrc.setpoint_form: 0.5 is outside the gain's domain: expected 0 or 1"),
+    (_with(controllers={"pd_gravity": {"kd": -1}}),
+     "controllers.pd_gravity.kd: -1 is outside the gain's domain: expected >= 0"),
+    (_with(controllers={"computed_torque": {"tau_max": 0}}),
+     "controllers.computed_torque.tau_max: 0 is outside the gain's domain: expected > 0"),
 ]
 
 
@@ -182,6 +195,20 @@ def test_set_and_gains_files_reach_the_controllers(tmp_path):
 def test_a_bad_set_names_the_option(capsys):
     assert main(["case-a", "--set", "fntsmc_leso.kk=1", "--duration", "0.1"]) == 2
     assert "simulate: error: --set: fntsmc_leso.kk: unknown gain" in capsys.readouterr().err
+
+
+def test_a_gain_outside_its_domain_names_the_option_or_the_gains_file(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["case-a", "--set", "bfasmc_nn.w_max=0", "--duration", "0.1", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["simulate: error: --set: bfasmc_nn.w_max: 0 is outside the gain's domain: expected > 0"], err
+    gains_file = tmp_path / "tuned.yaml"
+    gains_file.write_text("bfasmc_nn: {learn_after_switch: 2}\n")
+    assert main(["case-a", "--gains-file", str(gains_file), "--duration", "0.1", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"simulate: error: {gains_file}: bfasmc_nn.learn_after_switch: "
+                                               "2 is outside the gain's domain: expected 0 or 1"), err
+    assert not out.exists()
 
 
 # ---- Monte Carlo ------------------------------------------------------------------------------

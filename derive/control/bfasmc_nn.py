@@ -8,7 +8,17 @@ from typing import NamedTuple
 
 import sympy as sp
 
-from .law import ControlLaw, ControlSymbols, Field, clip, count
+from .law import (
+    NON_NEGATIVE,
+    POSITIVE,
+    SWITCH,
+    ControlLaw,
+    ControlSymbols,
+    Field,
+    between,
+    clip,
+    count,
+)
 from .parts import DT, capped, errors, held, largest, on, scalar, vector
 
 #: Largest fraction of eps at which the barrier gain is evaluated (k <= L/BARRIER_MARGIN).
@@ -34,31 +44,33 @@ def declare(n: int, nodes: int) -> ControlLaw:
         "L |s|/(eps - |s|); W' = -eta (Phi s^T + sigma_w W), columns projected to ||.|| <= w_max.",
         n)
     law.params = [
-        vector("lam", n, 0.05, "surface gain lambda [rad^(1-gam) s^gam]"),
-        vector("gam", n, 1.5, "surface exponent gamma, 1 < gam < 2 [-]"),
-        vector("delta_m", n, 1.0 / 60.0, "nominal diagonal inertia DeltaM [kg m^2]"),
+        vector("lam", n, 0.05, "surface gain lambda [rad^(1-gam) s^gam]", POSITIVE),
+        vector("gam", n, 1.5, "surface exponent gamma, 1 < gam < 2 [-]", between(1, 2)),
+        vector("delta_m", n, 1.0 / 60.0, "nominal diagonal inertia DeltaM [kg m^2]", POSITIVE),
         scalar("psi_mode", 0, "equivalent term: 0 = sig^(2-gam)(e')/(lam gam) (B), "
-               "1 = regularised exact e'/(lam max(rho, rho_min)) (A) [-]"),
-        scalar("rho_min", 1e-2, "option A: floor of rho(e') [(rad/s)^(gam-1)]"),
-        scalar("psi_max", 200.0, "option A: clip of psi [rad/s^2]"),
-        vector("k_s", n, 0.0, "optional linear reaching term -dM K_s s, 0 = off (not in the paper) [1/s^2]"),
-        vector("delta", n, 1.0, "reaching-phase adaptation rate delta [N m/(rad s)]"),
-        vector("alpha", n, 1.0, "reaching-phase exponential rate alpha [1/rad]"),
-        vector("L", n, 0.1, "barrier-function gain L [N m]"),
-        vector("eps", n, 0.005, "barrier width epsilon: |s| < eps after the switch [rad]"),
-        vector("phi_frac", n, 0.05, "reaching-phase tanh width phi as a fraction of eps [-]"),
+               "1 = regularised exact e'/(lam max(rho, rho_min)) (A) [-]", SWITCH),
+        scalar("rho_min", 1e-2, "option A: floor of rho(e') [(rad/s)^(gam-1)]", POSITIVE),
+        scalar("psi_max", 200.0, "option A: clip of psi [rad/s^2]", POSITIVE),
+        vector("k_s", n, 0.0, "optional linear reaching term -dM K_s s, 0 = off (not in the paper) [1/s^2]",
+               NON_NEGATIVE),
+        vector("delta", n, 1.0, "reaching-phase adaptation rate delta [N m/(rad s)]", NON_NEGATIVE),
+        vector("alpha", n, 1.0, "reaching-phase exponential rate alpha [1/rad]", NON_NEGATIVE),
+        vector("L", n, 0.1, "barrier-function gain L [N m]", NON_NEGATIVE),
+        vector("eps", n, 0.005, "barrier width epsilon: |s| < eps after the switch [rad]", POSITIVE),
+        vector("phi_frac", n, 0.05, "reaching-phase tanh width phi as a fraction of eps [-]", POSITIVE),
         scalar("centre_min", -1.0, "first RBF centre: c_j = linspace(centre_min, centre_max, nodes) "
                "on every normalised input [-]"),
         scalar("centre_max", 1.0, "last RBF centre [-]"),
         scalar("rbf_width", 2.0, "RBF Gaussian width b (the paper's W_i = 2); the layer needs "
-               "kappa (half + h)^2 <= 67.3 in float, 688 in double, kappa = 2n/(2 b^2) (docs/controllers.md) [-]"),
+               "kappa (half + h)^2 <= 67.3 in float, 688 in double, kappa = 2n/(2 b^2) (docs/controllers.md) [-]",
+               POSITIVE),
         Field("x_scale", (2 * n,), "RBF input scale: x = [e; e'] ./ x_scale [rad, rad/s]",
-              (0.5,) * n + (1.0,) * n),
-        scalar("eta", 20.0, "RBF learning rate eta [N m/(rad s)]"),
-        scalar("sigma_w", 0.0, "sigma-modification of the weight update [rad/(N m)]"),
-        scalar("w_max", 10.0, "projection bound on each weight column's norm, > 0 [N m]"),
+              (0.5,) * n + (1.0,) * n, domain=POSITIVE),
+        scalar("eta", 20.0, "RBF learning rate eta [N m/(rad s)]", NON_NEGATIVE),
+        scalar("sigma_w", 0.0, "sigma-modification of the weight update [rad/(N m)]", NON_NEGATIVE),
+        scalar("w_max", 10.0, "projection bound on each weight column's norm, > 0 [N m]", POSITIVE),
         scalar("learn_after_switch", 0, "0 = the weights learn in both phases (eq. (21)), "
-               "1 = joint i's column learns only after its switch t_bar_i [-]"),
+               "1 = joint i's column learns only after its switch t_bar_i [-]", SWITCH),
     ]
     law.state = [
         Field("W", (nodes, n), "RBF weights W_hat (node, joint), row-major [N m]", reset=(0,) * (nodes * n)),

@@ -42,8 +42,26 @@ import sympy as sp
 from ..codegen.module import Module
 from ..codegen.program import Argument, FunctionSpec, lower
 from ..mechanics.graph import Graph, cross, dot, number
-from .flight_design import FLIGHT_SAMPLE_TIME, INTEGRAND_BAND, FlightDesign, allocation_inverse, design
-from .law import COUNT_MAX, Field, IsFinite, clip, count, field_symbols
+from .flight_design import (
+    FLIGHT_SAMPLE_TIME,
+    INTEGRAND_BAND,
+    FlightDesign,
+    allocation_inverse,
+    design,
+)
+from .law import (
+    COUNT_MAX,
+    NON_NEGATIVE,
+    POSITIVE,
+    Field,
+    IsFinite,
+    LawError,
+    between,
+    clip,
+    count,
+    field_symbols,
+    outside,
+)
 from .parts import largest, smallest
 from .specs import struct_argument
 
@@ -71,34 +89,38 @@ class FlightSymbols:
 def parameters(robot, d: FlightDesign) -> list[Field]:
     gains = d.gains()
     J = d.inertia
-    fields = [Field("mass", (), "the whole system's mass, platform + arm + payload [kg]", (d.mass,)),
+    fields = [Field("mass", (), "the whole system's mass, platform + arm + payload [kg]", (d.mass,),
+                    domain=POSITIVE),
               Field("inertia", (3, 3), "inertia J of the feed-forward Omega x J Omega, body axes [kg m^2]",
                     (J[0], 0.0, 0.0, 0.0, J[1], 0.0, 0.0, 0.0, J[2])),
               Field("gravity", (3,), "gravity, world axes (z up) [m/s^2]", tuple(map(float, robot.platform.gravity))),
-              Field("k_x", (3,), "position gain per world axis [N/m]", tuple(gains["k_x"])),
-              Field("k_v", (3,), "velocity gain per world axis [N s/m]", tuple(gains["k_v"])),
-              Field("k_R", (3,), "attitude gain per body axis [N m]", tuple(gains["k_R"])),
-              Field("k_omega", (3,), "angular velocity gain per body axis [N m s/rad]", tuple(gains["k_omega"])),
+              Field("k_x", (3,), "position gain per world axis [N/m]", tuple(gains["k_x"]), domain=POSITIVE),
+              Field("k_v", (3,), "velocity gain per world axis [N s/m]", tuple(gains["k_v"]), domain=POSITIVE),
+              Field("k_R", (3,), "attitude gain per body axis [N m]", tuple(gains["k_R"]), domain=POSITIVE),
+              Field("k_omega", (3,), "angular velocity gain per body axis [N m s/rad]", tuple(gains["k_omega"]),
+                    domain=POSITIVE),
               Field("min_force", (), "|F_des| below which b3_d = e3 [N]",
-                    (float(f"{0.01 * d.mass * _norm(robot.platform.gravity):.10g}"),)),
+                    (float(f"{0.01 * d.mass * _norm(robot.platform.gravity):.10g}"),), domain=POSITIVE),
               Field("heading_sine_min", (), "|b3_d x b1c| below which the heading turns to e3 x b1c [-]",
-                    (0.01,)),
+                    (0.01,), domain=between(0, 1)),
               # integral action (not in Lee et al. 2010): off by default, FLIGHT_DESIGN["integral"]
               # holds the rule's gains to switch it on
-              Field("dt", (), "sample time, for the integral terms [s]", (FLIGHT_SAMPLE_TIME,)),
-              Field("k_i", (3,), "position integral gain per world axis, 0: off [N/(m s)]", (0.0,) * 3),
-              Field("k_I", (3,), "attitude integral gain per body axis, 0: off [N m/s]", (0.0,) * 3),
+              Field("dt", (), "sample time, for the integral terms [s]", (FLIGHT_SAMPLE_TIME,), domain=POSITIVE),
+              Field("k_i", (3,), "position integral gain per world axis, 0: off [N/(m s)]", (0.0,) * 3,
+                    domain=NON_NEGATIVE),
+              Field("k_I", (3,), "attitude integral gain per body axis, 0: off [N m/s]", (0.0,) * 3,
+                    domain=NON_NEGATIVE),
               Field("position_band", (), "the position integral integrates e_x clipped to +-this [m]",
-                    (INTEGRAND_BAND,)),
+                    (INTEGRAND_BAND,), domain=NON_NEGATIVE),
               Field("attitude_band", (), "the attitude integral integrates e_R clipped to +-this [-]",
-                    (INTEGRAND_BAND,)),
+                    (INTEGRAND_BAND,), domain=NON_NEGATIVE),
               Field("force_integral_max", (3,), "bound of the position integral term per axis [N]",
-                    tuple(d.integral["force_integral_max"])),
+                    tuple(d.integral["force_integral_max"]), domain=NON_NEGATIVE),
               Field("moment_integral_max", (3,), "bound of the attitude integral term per axis [N m]",
-                    tuple(d.integral["moment_integral_max"]))]
+                    tuple(d.integral["moment_integral_max"]), domain=NON_NEGATIVE)]
     if robot.platform.has_rotors:
         fields.append(Field("max_thrust", (len(robot.platform.rotors),), "thrust limit per rotor [N]",
-                            tuple(float(r.max_thrust) for r in robot.platform.rotors)))
+                            tuple(float(r.max_thrust) for r in robot.platform.rotors), domain=POSITIVE))
     return fields
 
 
@@ -308,7 +330,13 @@ def flight_module(robot, progress=lambda message: None) -> Module:
     for spec in specs:
         progress(f"simplifying {spec.name}")
         programs.append(lower(spec, graph))
-    constants = (("FLIGHT_DESIGN", d.summary()),)
+    fields = parameters(robot, d)
+    for f in fields:                   # the design rule's gains where the controller's maths holds
+        if (bad := outside(f, f.default)) is not None:
+            raise LawError(f"flight controller of {robot.name}: {f.name} = {bad:g} is outside its domain "
+                           f"({f.domain.describe()})")
+    constants = (("FLIGHT_DESIGN", d.summary()),
+                 ("FLIGHT_DOMAINS", {f.name: f.domain.as_dict() for f in fields if f.domain is not None}))
     return Module(robot.name, "flight_control", f"flight controller of {robot.name}", tuple(programs),
                   robot.dof, (), constants)
 

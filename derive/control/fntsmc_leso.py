@@ -5,8 +5,25 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .law import ControlLaw, ControlSymbols, Field
-from .parts import errors, eso_correct, eso_fields, eso_next_state, on, scalar, sig, vector
+from .law import (
+    NON_NEGATIVE,
+    POSITIVE,
+    SWITCH,
+    ControlLaw,
+    ControlSymbols,
+    Field,
+    between,
+)
+from .parts import (
+    errors,
+    eso_correct,
+    eso_fields,
+    eso_next_state,
+    on,
+    scalar,
+    sig,
+    vector,
+)
 
 
 def fntsmc_leso(chain, graph, dyn, sym: ControlSymbols) -> ControlLaw:
@@ -17,14 +34,14 @@ def fntsmc_leso(chain, graph, dyn, sym: ControlSymbols) -> ControlLaw:
         "- k1 s - k2 sig^rho(s))/b0; discrete current-form LESO on y = q.",
         n)
     law.params = [
-        vector("beta1", n, 0.05, "surface gain beta1 [rad^(1-gamma1) s^gamma1]"),
-        vector("gamma1", n, 1.5, "surface exponent gamma1, 1 < gamma1 < 2 [-]"),
-        vector("k1", n, 1000.0, "linear reaching gain k1 [1/s^2]"),
-        vector("k2", n, 200.0, "terminal reaching gain k2 [rad^(1-rho) s^-2]"),
-        vector("rho", n, 0.5, "terminal reaching exponent rho, 0 < rho < 1 [-]"),
-        vector("b0", n, 60.0, "nominal input gain b0 [rad/(s^2 N m)]"),
-        vector("wo", n, 300.0, "LESO bandwidth omega_o [rad/s]"),
-        scalar("eso_velocity", 0, "e' from 0 = measured dq, 1 = LESO z2 [-]"),
+        vector("beta1", n, 0.05, "surface gain beta1 [rad^(1-gamma1) s^gamma1]", POSITIVE),
+        vector("gamma1", n, 1.5, "surface exponent gamma1, 1 < gamma1 < 2 [-]", between(1, 2)),
+        vector("k1", n, 1000.0, "linear reaching gain k1 [1/s^2]", NON_NEGATIVE),
+        vector("k2", n, 200.0, "terminal reaching gain k2 [rad^(1-rho) s^-2]", NON_NEGATIVE),
+        vector("rho", n, 0.5, "terminal reaching exponent rho, 0 < rho < 1 [-]", between(0, 1)),
+        vector("b0", n, 60.0, "nominal input gain b0 [rad/(s^2 N m)]", POSITIVE),
+        vector("wo", n, 300.0, "LESO bandwidth omega_o [rad/s]", POSITIVE),
+        scalar("eso_velocity", 0, "e' from 0 = measured dq, 1 = LESO z2 [-]", SWITCH),
     ]
     law.state = eso_fields(law, sym, graph) + [
         Field("s", (n,), "diagnostic: sliding variable of this sample [rad]", reset=(0,) * n)]

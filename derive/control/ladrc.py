@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .law import ControlLaw, ControlSymbols
+from .law import POSITIVE, SWITCH, ControlLaw, ControlSymbols
 from .parts import DT, eso_correct, eso_fields, eso_next_state, held, on, scalar, vector
 
 
@@ -16,12 +16,12 @@ def ladrc(chain, graph, dyn, sym: ControlSymbols) -> ControlLaw:
         "of kd (q_d' - z2)); discrete current-form LESO on y = q.",
         n)
     law.params = [
-        vector("wo", n, 300.0, "LESO bandwidth omega_o [rad/s]"),
-        vector("wc", n, 1000.0, "controller bandwidth omega_c [rad/s]"),
-        vector("b0", n, 60.0, "nominal input gain b0 [rad/(s^2 N m)]"),
-        scalar("setpoint_form", 0, "0 = error form kd (q_d' - z2), 1 = set-point form -kd z2 [-]"),
+        vector("wo", n, 300.0, "LESO bandwidth omega_o [rad/s]", POSITIVE),
+        vector("wc", n, 1000.0, "controller bandwidth omega_c [rad/s]", POSITIVE),
+        vector("b0", n, 60.0, "nominal input gain b0 [rad/(s^2 N m)]", POSITIVE),
+        scalar("setpoint_form", 0, "0 = error form kd (q_d' - z2), 1 = set-point form -kd z2 [-]", SWITCH),
         scalar("discrete_gains", 1, "1 = discrete-exact kp, kd (poles at exp(-wc dt)), "
-               "0 = kp = wc^2, kd = 2 wc [-]"),
+               "0 = kp = wc^2, kd = 2 wc [-]", SWITCH),
     ]
     p = law.param
     wc, b0 = p("wc"), p("b0")

@@ -19,6 +19,8 @@ from dataclasses import dataclass, field, replace
 import sympy as sp
 from sympy.logic.boolalg import BooleanFunction
 
+from ...domains import NON_NEGATIVE, POSITIVE, SWITCH, Domain, between  # noqa: F401 (the laws' import)
+
 
 class IsFinite(BooleanFunction):
     """isfinite(x) as a sympy boolean (printed as C99 isfinite / math.isfinite)."""
@@ -34,6 +36,7 @@ class Field:
     reset: tuple = ()         # state: reset expressions (of parameters, q, dq), flattened
     kind: str = "real"        # "real", or "int" for counters and flags (int32_t in C)
     held: bool = False        # state: computed at reset, then carried unchanged by every step
+    domain: Domain | None = None   # parameters: where the maths holds (None: any real number)
 
     @property
     def size(self) -> int:
@@ -122,6 +125,8 @@ def check(law: ControlLaw) -> None:
             fail(f"parameter {f.name!r} is not real (only state fields may be integers)")
         if len(f.default) != f.size:
             fail(f"parameter {f.name!r} has size {f.size} but {len(f.default)} default values")
+        if (bad := outside(f, f.default)) is not None:
+            fail(f"the default {bad:g} of parameter {f.name!r} is outside its domain ({f.domain.describe()})")
     for f in law.state:
         if len(f.reset) != f.size:
             fail(f"state field {f.name!r} has size {f.size} but {len(f.reset)} reset values")
@@ -154,9 +159,22 @@ def with_defaults(law: ControlLaw, values: dict) -> ControlLaw:
             if len(flat) != f.size:
                 raise LawError(f"law {law.name!r}: default of {f.name!r} has {len(flat)} values "
                                f"for a field of size {f.size}")
+            if (bad := outside(f, flat)) is not None:
+                raise LawError(f"law {law.name!r}: default {bad:g} of {f.name!r} is outside its "
+                               f"domain ({f.domain.describe()})")
             f = replace(f, default=flat)
         params.append(f)
     return replace(law, params=params)
+
+
+def outside(f: Field, values) -> float | None:
+    """The first of values outside the field's domain, or None."""
+    return None if f.domain is None else f.domain.first_outside(values)
+
+
+def domains(law: ControlLaw) -> dict:
+    """DOMAINS[law] of the control module: field -> Domain.as_dict(), the fields that have one."""
+    return {f.name: f.domain.as_dict() for f in law.params if f.domain is not None}
 
 
 def clip(x, low, high):
@@ -181,8 +199,8 @@ def wrap_law(law: ControlLaw, sym: ControlSymbols, torque_limits, default_dt: fl
     """The law with the shared parameters, saturation and the non-finite fallback."""
     check(law)
     n = law.n
-    common_params = [Field("dt", (), "sample time [s]", (default_dt,)),
-                     Field("tau_max", (n,), "actuator torque limits [N m]", tuple(torque_limits))]
+    common_params = [Field("dt", (), "sample time [s]", (default_dt,), domain=POSITIVE),
+                     Field("tau_max", (n,), "actuator torque limits [N m]", tuple(torque_limits), domain=POSITIVE)]
     common_state = [Field("tau_prev", (n,), "torque applied at the previous step [N m]", reset=(0,) * n),
                     Field("faults", (), "steps with a non-finite input (held the previous torque), "
                           f"stops at {COUNT_MAX} [-]", reset=(0,), kind="int")]

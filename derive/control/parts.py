@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .law import ControlLaw, ControlSymbols, Field
+from .law import ControlLaw, ControlSymbols, Domain, Field
 
 #: The wrapper's sample-time symbol (``wrapped.param("dt")[0]``).
 DT = sp.Symbol("p_dt_0", real=True)
@@ -44,12 +44,12 @@ def held(name: str, shape: tuple, doc: str, values) -> Field:
     return Field(name, shape, f"{doc}; from the parameters at reset, then held", reset=tuple(values), held=True)
 
 
-def vector(name: str, n: int, value, doc: str) -> Field:
-    return Field(name, (n,), doc, (float(value),) * n)
+def vector(name: str, n: int, value, doc: str, domain: Domain | None = None) -> Field:
+    return Field(name, (n,), doc, (float(value),) * n, domain=domain)
 
 
-def scalar(name: str, value, doc: str) -> Field:
-    return Field(name, (), doc, (float(value),))
+def scalar(name: str, value, doc: str, domain: Domain | None = None) -> Field:
+    return Field(name, (), doc, (float(value),), domain=domain)
 
 
 def errors(sym: ControlSymbols):

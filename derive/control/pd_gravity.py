@@ -8,7 +8,7 @@ loop has already.  Without a feedforward of M q_d'', tracking a moving reference
 error of about M q_d''/Kp: the price of the simplest law (docs/gains.md)."""
 from __future__ import annotations
 
-from .law import ControlLaw, ControlSymbols
+from .law import NON_NEGATIVE, ControlLaw, ControlSymbols
 from .parts import errors, vector
 
 
@@ -19,8 +19,8 @@ def pd_gravity(chain, graph, dyn, sym: ControlSymbols) -> ControlLaw:
         "tau = G(q) - Kp e - Kd e' with the derived G(q); no friction compensation.",
         n)
     # Generic declared defaults; derive replaces them with the robot set (docs/gains.md).
-    law.params = [vector("kp", n, 100.0, "proportional gain Kp [N m/rad]"),
-                  vector("kd", n, 10.0, "derivative gain Kd [N m s/rad]")]
+    law.params = [vector("kp", n, 100.0, "proportional gain Kp [N m/rad]", NON_NEGATIVE),
+                  vector("kd", n, 10.0, "derivative gain Kd [N m s/rad]", NON_NEGATIVE)]
     kp, kd = law.param("kp"), law.param("kd")
     e, de = errors(sym)
     gravity = dyn.gravity_torque()

@@ -21,7 +21,7 @@ from .bfasmc_nn import bfasmc_nn
 from .computed_torque import computed_torque
 from .fntsmc_leso import fntsmc_leso
 from .ladrc import ladrc
-from .law import ControlLaw, LawError
+from .law import ControlLaw, Domain, LawError
 from .pd_gravity import pd_gravity
 
 
@@ -56,9 +56,10 @@ class Tunable:
         return {"low": as_out(low), "high": as_out(high), "scale": self.scale}
 
 
-def tunable_bounds(entries, robot_set: dict) -> dict:
+def tunable_bounds(entries, robot_set: dict, domains: dict | None = None) -> dict:
     """TUNABLE of a control module: law -> field -> {"low", "high", "scale"}, from each entry's
-    declaration and the robot set (GAIN_SETS["robot"]) of this robot."""
+    declaration and the robot set (GAIN_SETS["robot"]) of this robot.  domains: DOMAINS of the
+    module (law -> field -> Domain.as_dict()); a search box that leaves a field's domain fails."""
     out = {}
     for entry in (e for e in entries if e.tunable):
         values = robot_set[entry.name]
@@ -66,6 +67,13 @@ def tunable_bounds(entries, robot_set: dict) -> dict:
         if unknown:
             raise LawError(f"law {entry.name!r}: tunable field {unknown[0]!r} is not one of its gains")
         out[entry.name] = {t.field: t.bounds(values[t.field]) for t in entry.tunable}
+        for name, bounds in out[entry.name].items():
+            if (declared := (domains or {}).get(entry.name, {}).get(name)) is None:
+                continue
+            domain = Domain.from_dict(declared)
+            if domain.first_outside(np.ravel([bounds["low"], bounds["high"]])) is not None:
+                raise LawError(f"law {entry.name!r}: the search box of {name!r} leaves its domain "
+                               f"({domain.describe()})")
     return out
 
 

@@ -18,6 +18,7 @@ __all__ = [
     'GAIN_SETS',
     'INPUT_GAIN_RANGE',
     'TUNABLE',
+    'DOMAINS',
     'bfasmc_nn_init',
     'bfasmc_nn_init_flat',
     'bfasmc_nn_reset',
@@ -301,6 +302,278 @@ TUNABLE = {
             'low': [0.1722944498, 0.1393259844],
             'high': [17.22944498, 13.93259844],
             'scale': 'log',
+        },
+    },
+}
+
+#: Where each law's maths holds: law -> field -> {"low", "high", "low_open", "high_open"} (an
+#: interval, None for an absent end) or {"choices"} (a switch), for every element of the field;
+#: fields not listed take any real number.  `simulate` and `tune` check every gain a study,
+#: a gains file or --set gives against it.
+DOMAINS = {
+    'bfasmc_nn': {
+        'lam': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'gam': {
+            'low': 1.0,
+            'high': 2.0,
+            'low_open': True,
+            'high_open': True,
+        },
+        'delta_m': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'psi_mode': {
+            'choices': [0.0, 1.0],
+        },
+        'rho_min': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'psi_max': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'k_s': {
+            'low': 0.0,
+            'high': None,
+            'low_open': False,
+            'high_open': False,
+        },
+        'delta': {
+            'low': 0.0,
+            'high': None,
+            'low_open': False,
+            'high_open': False,
+        },
+        'alpha': {
+            'low': 0.0,
+            'high': None,
+            'low_open': False,
+            'high_open': False,
+        },
+        'L': {
+            'low': 0.0,
+            'high': None,
+            'low_open': False,
+            'high_open': False,
+        },
+        'eps': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'phi_frac': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'rbf_width': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'x_scale': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'eta': {
+            'low': 0.0,
+            'high': None,
+            'low_open': False,
+            'high_open': False,
+        },
+        'sigma_w': {
+            'low': 0.0,
+            'high': None,
+            'low_open': False,
+            'high_open': False,
+        },
+        'w_max': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'learn_after_switch': {
+            'choices': [0.0, 1.0],
+        },
+        'dt': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'tau_max': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+    },
+    'fntsmc_leso': {
+        'beta1': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'gamma1': {
+            'low': 1.0,
+            'high': 2.0,
+            'low_open': True,
+            'high_open': True,
+        },
+        'k1': {
+            'low': 0.0,
+            'high': None,
+            'low_open': False,
+            'high_open': False,
+        },
+        'k2': {
+            'low': 0.0,
+            'high': None,
+            'low_open': False,
+            'high_open': False,
+        },
+        'rho': {
+            'low': 0.0,
+            'high': 1.0,
+            'low_open': True,
+            'high_open': True,
+        },
+        'b0': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'wo': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'eso_velocity': {
+            'choices': [0.0, 1.0],
+        },
+        'dt': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'tau_max': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+    },
+    'ladrc': {
+        'wo': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'wc': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'b0': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'setpoint_form': {
+            'choices': [0.0, 1.0],
+        },
+        'discrete_gains': {
+            'choices': [0.0, 1.0],
+        },
+        'dt': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'tau_max': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+    },
+    'computed_torque': {
+        'wn': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'zeta': {
+            'low': 0.0,
+            'high': None,
+            'low_open': False,
+            'high_open': False,
+        },
+        'dt': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'tau_max': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+    },
+    'pd_gravity': {
+        'kp': {
+            'low': 0.0,
+            'high': None,
+            'low_open': False,
+            'high_open': False,
+        },
+        'kd': {
+            'low': 0.0,
+            'high': None,
+            'low_open': False,
+            'high_open': False,
+        },
+        'dt': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
+        },
+        'tau_max': {
+            'low': 0.0,
+            'high': None,
+            'low_open': True,
+            'high_open': False,
         },
     },
 }

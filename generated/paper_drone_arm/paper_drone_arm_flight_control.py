@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike
 __all__ = [
     'DOF',
     'FLIGHT_DESIGN',
+    'FLIGHT_DOMAINS',
     'flight_init',
     'flight_init_flat',
     'flight_reset',
@@ -39,6 +40,102 @@ FLIGHT_DESIGN = {
         'k_I': [21.21646093, 20.46165526, 0.4715949153],
         'force_integral_max': [3.61816, 3.61816, 3.61816],
         'moment_integral_max': [1.599015962, 1.599015962, 0.1447264],
+    },
+}
+
+#: Where the flight controller's maths holds: field -> {"low", "high", "low_open",
+#: "high_open"} for every element of the field; fields not listed take any real number.
+#: `simulate` checks a study's platform.flight_gains against it.
+FLIGHT_DOMAINS = {
+    'mass': {
+        'low': 0.0,
+        'high': None,
+        'low_open': True,
+        'high_open': False,
+    },
+    'k_x': {
+        'low': 0.0,
+        'high': None,
+        'low_open': True,
+        'high_open': False,
+    },
+    'k_v': {
+        'low': 0.0,
+        'high': None,
+        'low_open': True,
+        'high_open': False,
+    },
+    'k_R': {
+        'low': 0.0,
+        'high': None,
+        'low_open': True,
+        'high_open': False,
+    },
+    'k_omega': {
+        'low': 0.0,
+        'high': None,
+        'low_open': True,
+        'high_open': False,
+    },
+    'min_force': {
+        'low': 0.0,
+        'high': None,
+        'low_open': True,
+        'high_open': False,
+    },
+    'heading_sine_min': {
+        'low': 0.0,
+        'high': 1.0,
+        'low_open': True,
+        'high_open': True,
+    },
+    'dt': {
+        'low': 0.0,
+        'high': None,
+        'low_open': True,
+        'high_open': False,
+    },
+    'k_i': {
+        'low': 0.0,
+        'high': None,
+        'low_open': False,
+        'high_open': False,
+    },
+    'k_I': {
+        'low': 0.0,
+        'high': None,
+        'low_open': False,
+        'high_open': False,
+    },
+    'position_band': {
+        'low': 0.0,
+        'high': None,
+        'low_open': False,
+        'high_open': False,
+    },
+    'attitude_band': {
+        'low': 0.0,
+        'high': None,
+        'low_open': False,
+        'high_open': False,
+    },
+    'force_integral_max': {
+        'low': 0.0,
+        'high': None,
+        'low_open': False,
+        'high_open': False,
+    },
+    'moment_integral_max': {
+        'low': 0.0,
+        'high': None,
+        'low_open': False,
+        'high_open': False,
+    },
+    'max_thrust': {
+        'low': 0.0,
+        'high': None,
+        'low_open': True,
+        'high_open': False,
     },
 }
 

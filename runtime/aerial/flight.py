@@ -16,7 +16,8 @@ class FlightController:
         aerial model's allocation_matrix() (None: the controller's output is the wrench)."""
         self.module = module     # overrides: the arm laws' rule, already checked by the plan
         self.params = apply_overrides(module.flight_init(), overrides or {}, "platform.flight_gains",
-                                      lambda where, message: ValueError(f"{where}: {message}"), fixed=())
+                                      lambda where, message: ValueError(f"{where}: {message}"), fixed=(),
+                                      domains=getattr(module, "FLIGHT_DOMAINS", {}))
         self.allocation = allocation
         self.has_rotors = "max_thrust" in self.params
         self.outputs = len(self.params["max_thrust"]) if self.has_rotors else 6
