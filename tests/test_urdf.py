@@ -234,6 +234,15 @@ def test_random_chains_match_pinocchio(chain, tmp_path_factory):
     ref = UrdfReference(path, None, f"link{len(chain)}", robot.gravity)
     failing = {k: v for k, v in worst_errors(model, ref, robot.dof, count=4, error=floored_error).items() if v > TOLERANCE}
     assert not failing, failing
+    # the base-parameter regressor derive built for this chain gives the same inverse dynamics
+    # (which Pinocchio has just checked): the grouping and the numeric elimination on random
+    # fixed, revolute and prismatic joints with dense rotations
+    beta, rng = model.base_parameters(), np.random.default_rng(7)
+    for _ in range(4):
+        q, dq, ddq = (rng.uniform(-1.5, 1.5, robot.dof) for _ in range(3))
+        Y = model.regressor(q, dq, ddq)
+        assert Y.shape == (robot.dof, beta.size)
+        assert floored_error(Y @ beta, model.inverse_dynamics(q, dq, ddq)) <= TOLERANCE
 
 
 # ---- robot files that point at a URDF -----------------------------------------------------
