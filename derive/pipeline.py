@@ -157,7 +157,7 @@ def derive_all(robot: Robot, progress: Progress = lambda message: None,
         design = gains.design(ranges, limits, DEFAULT_SAMPLE_TIME)
         derived.gain_sets = gains.gain_sets([law for _, law in wrapped], design)
         derived.input_gain_range = gains.input_gain_range(ranges)
-        derived.domains = {law.name: domains(law) for _, law in wrapped}
+        derived.domains = {law.name: domains(law.params) for _, law in wrapped}
         derived.tunable = registry.tunable_bounds([entry for entry, _ in wrapped], derived.gain_sets["robot"],
                                                   derived.domains)
         derived.warnings = gains.input_gain_warnings(robot.name, derived.gain_sets, ranges)

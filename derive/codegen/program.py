@@ -235,19 +235,15 @@ def _trig_of_inputs_first(ordered: list, inputs: set) -> list:
     No operation is added or removed.  The temporaries are numbered in the new order, and the
     printers order a sum's terms by name, so a sum of three or more terms may be added in
     another order than before: the same value to rounding, not always to the bit."""
-    definition = dict(ordered)
     input_only, hoisted = set(inputs), set()
     for sym, expr in ordered:
         if sp.sympify(expr).free_symbols <= input_only:
             input_only.add(sym)
             if isinstance(expr, (sp.sin, sp.cos)):
                 hoisted.add(sym)
-    wanted = list(hoisted)
-    while wanted:                        # what the hoisted ones need: input-only too
-        for dep in sp.sympify(definition[wanted.pop()]).free_symbols - inputs:
-            if dep not in hoisted:
-                hoisted.add(dep)
-                wanted.append(dep)
+    for sym, expr in reversed(ordered):  # what they read comes before them: input-only too
+        if sym in hoisted:
+            hoisted |= sp.sympify(expr).free_symbols - inputs
     return ([(s, e) for s, e in ordered if s in hoisted]
             + [(s, e) for s, e in ordered if s not in hoisted])
 

@@ -57,10 +57,11 @@ from .law import (
     IsFinite,
     LawError,
     between,
+    check_defaults,
     clip,
     count,
+    domains,
     field_symbols,
-    outside,
 )
 from .parts import largest, smallest
 from .specs import struct_argument
@@ -248,9 +249,11 @@ def allocate(g: Graph, rotors, max_thrust, f, M) -> tuple[list, list]:
     return thrusts, [s, lam]
 
 
-def flight_specs(robot, d: FlightDesign) -> tuple[list[FunctionSpec], Graph]:
+def flight_specs(robot, d: FlightDesign) -> tuple[list[FunctionSpec], Graph, list[Field]]:
+    """The flight controller's specs, their graph and its parameter fields."""
     g = Graph("fl")
     params, state = parameters(robot, d), state_fields(robot)
+    check_defaults(params, lambda message: _fail(f"flight controller of {robot.name}: {message}"))
     P, S, sym = Symbols("p", params), Symbols("s", state), FlightSymbols()
     rotors = robot.platform.rotors
     R = rotation(g, sym.quat)
@@ -284,7 +287,11 @@ def flight_specs(robot, d: FlightDesign) -> tuple[list[FunctionSpec], Graph]:
         "faults": [count(S["faults"][0], sp.Not(valid))]})
     reset.update({"force_integral": [0] * 3, "moment_integral": [0] * 3, "command": [weight, 0, 0, 0],
                   "faults": [0]})
-    return _specs(robot, params, state, reset, next_state, sym, output_name, output_doc, applied), g
+    return _specs(robot, params, state, reset, next_state, sym, output_name, output_doc, applied), g, params
+
+
+def _fail(message: str):
+    raise LawError(message)
 
 
 def _specs(robot, params, state, reset, next_state, sym, output_name, output_doc, applied):
@@ -325,18 +332,12 @@ def _specs(robot, params, state, reset, next_state, sym, output_name, output_doc
 def flight_module(robot, progress=lambda message: None) -> Module:
     """The flight controller's module (<robot>_flight_control) of a robot with a platform."""
     d = design(robot)
-    specs, graph = flight_specs(robot, d)
+    specs, graph, params = flight_specs(robot, d)
     programs = []
     for spec in specs:
         progress(f"simplifying {spec.name}")
         programs.append(lower(spec, graph))
-    fields = parameters(robot, d)
-    for f in fields:                   # the design rule's gains where the controller's maths holds
-        if (bad := outside(f, f.default)) is not None:
-            raise LawError(f"flight controller of {robot.name}: {f.name} = {bad:g} is outside its domain "
-                           f"({f.domain.describe()})")
-    constants = (("FLIGHT_DESIGN", d.summary()),
-                 ("FLIGHT_DOMAINS", {f.name: f.domain.as_dict() for f in fields if f.domain is not None}))
+    constants = (("FLIGHT_DESIGN", d.summary()), ("FLIGHT_DOMAINS", domains(params)))
     return Module(robot.name, "flight_control", f"flight controller of {robot.name}", tuple(programs),
                   robot.dof, (), constants)
 

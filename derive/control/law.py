@@ -125,8 +125,7 @@ def check(law: ControlLaw) -> None:
             fail(f"parameter {f.name!r} is not real (only state fields may be integers)")
         if len(f.default) != f.size:
             fail(f"parameter {f.name!r} has size {f.size} but {len(f.default)} default values")
-        if (bad := outside(f, f.default)) is not None:
-            fail(f"the default {bad:g} of parameter {f.name!r} is outside its domain ({f.domain.describe()})")
+    check_defaults(law.params, fail)
     for f in law.state:
         if len(f.reset) != f.size:
             fail(f"state field {f.name!r} has size {f.size} but {len(f.reset)} reset values")
@@ -172,9 +171,17 @@ def outside(f: Field, values) -> float | None:
     return None if f.domain is None else f.domain.first_outside(values)
 
 
-def domains(law: ControlLaw) -> dict:
-    """DOMAINS[law] of the control module: field -> Domain.as_dict(), the fields that have one."""
-    return {f.name: f.domain.as_dict() for f in law.params if f.domain is not None}
+def check_defaults(params, fail) -> None:
+    """Every parameter's defaults inside its domain (fail(message) otherwise)."""
+    for f in params:
+        if (bad := outside(f, f.default)) is not None:
+            fail(f"the default {bad:g} of parameter {f.name!r} is outside its domain ({f.domain.describe()})")
+
+
+def domains(params) -> dict:
+    """The parameters' domains as the generated module holds them (DOMAINS[law],
+    FLIGHT_DOMAINS): field -> Domain.as_dict(), the fields that have one."""
+    return {f.name: f.domain.as_dict() for f in params if f.domain is not None}
 
 
 def clip(x, low, high):
