@@ -79,22 +79,34 @@ MASS_MATRIX_SAMPLES = 256
 
 def check_mass_matrix(robot: Robot, program: Program) -> None:
     """M(q) positive definite at random points of the joint-limit box, else one
-    RobotFileError naming the joint that moves nothing (the largest entry of the null vector)."""
+    RobotFileError naming the joints of the null vector: one joint that moves nothing, or
+    several whose motions combine to move nothing (dependent axes with only massless links
+    between them: two coaxial revolute joints, two parallel prismatic ones)."""
     low, high = gains.joint_box(robot)
     q = np.random.default_rng(0).uniform(low, high, (MASS_MATRIX_SAMPLES, robot.dof))
     M = gains.numeric(program)(q).reshape(-1, robot.dof, robot.dof)
     eigenvalues, vectors = np.linalg.eigh(M)
     scale = np.maximum(np.max(np.abs(np.diagonal(M, axis1=1, axis2=2)), axis=1), np.finfo(float).tiny)
     singular = np.flatnonzero(~(eigenvalues[:, 0] > SINGULAR_MASS_MATRIX * scale))
-    if singular.size:
-        k = singular[0]
-        i = int(np.argmax(np.abs(vectors[k][:, 0])))
-        joint = robot.joints[i]
-        where = f"joint {joint.name}" if robot.dh == "urdf" else f"joints[{i}]"
-        along = "along" if getattr(joint, "type", "revolute") == "prismatic" else "about"
-        raise RobotFileError(robot.source, where, f"moves no mass and no inertia {along} its axis "
-                             f"(M(q) is singular at q = ({', '.join(f'{x:.3g}' for x in q[k])})): give the link it "
+    if not singular.size:
+        return
+    k = singular[0]
+    null = np.abs(vectors[k][:, 0])
+    # the eigenvector of a (near) zero eigenvalue is exact to about eps ||M|| / (the next
+    # eigenvalue): far below this share of its largest entry
+    involved = [i for i in np.argsort(-null) if null[i] > 1e-6 * null.max()]
+    urdf = robot.dh == "urdf"
+    names = [robot.joints[i].name if urdf else f"joints[{i}]" for i in sorted(involved)]
+    at = f"M(q) is singular at q = ({', '.join(f'{x:.3g}' for x in q[k])})"
+    if len(involved) == 1:
+        along = "along" if getattr(robot.joints[involved[0]], "type", "revolute") == "prismatic" else "about"
+        raise RobotFileError(robot.source, f"joint {names[0]}" if urdf else names[0],
+                             f"moves no mass and no inertia {along} its axis ({at}): give the link it "
                              "drives, or one after it, a mass or an inertia")
+    raise RobotFileError(robot.source, ("joints " if urdf else "") + ", ".join(names),
+                         f"their motions combine to move no mass ({at}): only massless links lie between "
+                         "them and their axes are dependent (two coaxial revolute or two parallel prismatic "
+                         "joints, say): give a link between them a mass or an inertia, or make one of them fixed")
 
 
 def derive_model(robot: Robot, progress: Progress = lambda message: None) -> tuple[list[Program], dict[str, float]]:

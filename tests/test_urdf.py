@@ -3,21 +3,21 @@ generated Python and C of example-robot-data URDFs, a property test over random 
 chains of revolute, prismatic and fixed joints, the UR5 from its URDF against the UR5 of
 tests/robots/ur5.yaml, and robot files that point at a URDF."""
 import math
-from datetime import timedelta
 from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 from support.harness import ROOT, CModule, comparisons, generate, relative_error
 from support.urdf_reference import UrdfReference
 from talon_robotics.derive.codegen.backends import BACKENDS
 from talon_robotics.derive.codegen.module import Module
 from talon_robotics.derive.codegen.render import render_templates, write_files
-from talon_robotics.derive.input.robot import load_robot
+from talon_robotics.derive.control.gains import joint_box
+from talon_robotics.derive.input.robot import RobotFileError, load_robot
 from talon_robotics.derive.input.urdf import load_urdf
-from talon_robotics.derive.pipeline import derive_model
+from talon_robotics.derive.pipeline import MASS_MATRIX_SAMPLES, derive_model
 from talon_robotics.runtime.models import import_by_path
 
 
@@ -221,17 +221,52 @@ def model_python(robot, folder: Path):
     return import_by_path(folder / f"{robot.name}_model.py", f"{robot.name}_model_{folder.name}")
 
 
-@settings(max_examples=8, deadline=timedelta(seconds=60), derandomize=True,
+def pinocchio_least_eigenvalue_ratio(ref: UrdfReference, robot) -> float:
+    """The least over derive's mass-matrix sample poses (check_mass_matrix's) of Pinocchio's
+    smallest eigenvalue of M(q) over its largest diagonal entry."""
+    low, high = joint_box(robot)
+    poses = np.random.default_rng(0).uniform(low, high, (MASS_MATRIX_SAMPLES, robot.dof))
+    ratios = []
+    for q in poses:
+        M = ref.mass_matrix(q)
+        ratios.append(np.linalg.eigvalsh(M)[0] / max(np.abs(np.diag(M)).max(), np.finfo(float).tiny))
+    return min(ratios)
+
+
+def _coaxial_pair():
+    """Two coaxial revolute joints with a massless link between them: every pose singular."""
+    tip = {"mass": 1.0, "xyz": (0.1, 0.0, 0.0), "rpy": (0.0, 0.0, 0.0), "inertia": np.diag([0.1, 0.2, 0.25])}
+    base = {"type": "revolute", "xyz": (0.0, 0.0, 0.0), "rpy": (0.0, 0.0, 0.0), "axis": (0, 0, 1),
+            "inertial": None, "damping": 0.0, "friction": 0.0}
+    return [base, {**base, "xyz": (0.0, 0.0, 0.3), "inertial": tip}]
+
+
+# no deadline: one 7-joint chain derives in 5-30 s here and more on a loaded CI machine, and a
+# deadline exceeded while shrinking only hides the failure that matters
+@settings(max_examples=8, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(chain=chains())
+@example(chain=_coaxial_pair())
 def test_random_chains_match_pinocchio(chain, tmp_path_factory):
+    """derive either matches Pinocchio, or refuses a chain whose M(q) Pinocchio also finds
+    singular at derive's sample poses: massless links between dependent axes (two coaxial
+    revolute or two parallel prismatic joints), which the generator makes and shrinking
+    finds, are refused in one error naming the joints."""
     folder = tmp_path_factory.mktemp("chain")
     path = folder / "chain.urdf"
     path.write_text(chain_urdf(chain))
     robot = load_urdf(path)
     assert robot.name == "random_chain" and robot.dof == sum(j["type"] != "fixed" for j in chain)
-    model = model_python(robot, folder)
     ref = UrdfReference(path, None, f"link{len(chain)}", robot.gravity)
+    ratio = pinocchio_least_eigenvalue_ratio(ref, robot)
+    # exactly singular chains sit at rounding (about 1e-17), real ones far above 1e-10;
+    # derive's threshold (1e-12) lies between, and the rare chain in between says nothing
+    assume(not 1e-14 <= ratio <= 1e-10)
+    if ratio < 1e-14:
+        with pytest.raises(RobotFileError, match=r"M\(q\) is singular"):
+            derive_model(robot)
+        return
+    model = model_python(robot, folder)
     failing = {k: v for k, v in worst_errors(model, ref, robot.dof, count=4, error=floored_error).items() if v > TOLERANCE}
     assert not failing, failing
     # the base-parameter regressor derive built for this chain gives the same inverse dynamics

@@ -35,6 +35,14 @@ CASES = {
     "non-physical inertia": (robot('<link name="a"/>', '<link name="b"><inertial><mass value="1"/><inertia ixx="0.01" '
                                    'iyy="0.35" izz="0.1" ixy="0" iyz="0" ixz="0"/></inertial></link>',
                                    joint("j1", "a", "b")), [], "triangle inequality"),
+    # massless links between dependent axes: M(q) singular at every pose, both joints named
+    "coaxial revolute joints": (robot('<link name="a"/>', '<link name="b"/>', LINK.format("c"), joint("j1", "a", "b"),
+                                      joint("j2", "b", "c", extra='<origin xyz="0 0 0.2"/>')), [],
+                                "joints j1, j2: their motions combine to move no mass"),
+    "parallel prismatic joints": (robot('<link name="a"/>', '<link name="b"/>', '<link name="m"/>', LINK.format("c"),
+                                        joint("j1", "a", "b", "prismatic"), joint("f", "b", "m", "fixed"),
+                                        joint("j2", "m", "c", "prismatic", extra='<origin rpy="0 0 1"/>')), [],
+                                  "joints j1, j2: their motions combine to move no mass"),
 }
 
 
