@@ -200,7 +200,13 @@ def symbols_in(expr) -> tuple:
     definitions are walked once for every function that needs them."""
     if expr.is_Symbol:
         return (expr,)
-    return tuple(s for arg in sp.ordered(expr.args) for s in symbols_in(arg))
+    bearing = [arg for arg in expr.args if symbols_in(arg)]
+    if len(bearing) <= 1:        # the symbol-free arguments' places change nothing
+        return symbols_in(bearing[0]) if bearing else ()
+    if all(type(arg) is sp.Symbol for arg in bearing):
+        # sp.ordered puts symbols (one node each, one class) in the order of their names
+        return tuple(sorted(bearing, key=lambda symbol: symbol.name))
+    return tuple(s for arg in sp.ordered(bearing) for s in symbols_in(arg))
 
 
 def _topological(assignments: dict, roots) -> list:

@@ -111,22 +111,28 @@ def _body(unpack, temporaries, program: Program, assignments) -> list[str]:
             if name in loads:
                 body.append(loads.pop(name))
 
+    def load_for(expr):
+        # in the expression's deterministic symbol order, but only walked when one of its
+        # symbols still waits for its load (most have none: the plain inputs come first)
+        if loads and any(n.name in loads for n in expr.free_symbols):
+            load(n.name for n in symbols_in(expr))
+
     def write(a):
         if a["in_place"] and str(a["expr"]) == element_load.get(a["access"]):
             return      # a held state element: in place, its next value is already there
         load([element_load.get(a["access"])])
-        load(n.name for n in symbols_in(sp.sympify(a["expr"])))
+        load_for(sp.sympify(a["expr"]))
         body.append(f"{a['access']} = {a['c']};")
     load([u["symbol"] for u in unpack if not u["in_struct"]])
     ready = [[] for _ in range(len(temporaries) + 1)]     # in-place writes after temporary k - 1
     for a in assignments:
         if a["in_place"]:
-            deps = [position[n.name] for n in symbols_in(sp.sympify(a["expr"])) if n.name in position]
+            deps = [position[n.name] for n in sp.sympify(a["expr"]).free_symbols if n.name in position]
             ready[max(deps, default=-1) + 1].append(a)
     for a in ready[0]:
         write(a)
     for k, (t, (_, expr)) in enumerate(zip(temporaries, program.temporaries)):
-        load(n.name for n in symbols_in(expr))
+        load_for(expr)
         body.append(f"const {t['c_type']} {t['symbol']} = {t['c']};")
         for a in ready[k + 1]:
             write(a)
