@@ -81,3 +81,25 @@ def test_the_generated_models_compute_the_joint_trig_before_the_recursion():
         trig = [i for i, line in enumerate(temporaries) if re.search(r"_(SIN|COS)\(q\d+\);$", line)]
         assert trig, path
         assert trig == list(range(len(trig))), path
+
+
+def test_the_fast_renaming_equals_xreplace(monkeypatch):
+    """The lowering renames without sympy's re-evaluation of sums and products
+    (program._Renaming): on every expression of a 3-joint arm's model and controllers, and of a
+    prismatic robot's model, it must give what xreplace gives, argument order included (sympy's
+    == compares the arguments in order), aliases (t = u, which go through xreplace) included."""
+    from talon_robotics.derive.codegen import program
+    from talon_robotics.derive.input.robot import load_robot
+    from talon_robotics.derive.pipeline import derive_all
+    fast, checked = program._Renaming.__call__, []
+
+    def both(self, expr):
+        result = fast(self, expr)
+        expected = expr.xreplace(self.rename)
+        assert result == expected and result.args == expected.args, (expr, result, expected)
+        checked.append(bool(self.aliased))
+        return result
+    monkeypatch.setattr(program._Renaming, "__call__", both)
+    derive_all(load_robot(ROOT / "tests" / "robots" / "chain3_standard.yaml"))
+    derive_all(load_robot(ROOT / "tests" / "robots_prismatic" / "stanford_modified.yaml"), controllers=())
+    assert len(checked) > 1000 and any(checked), (len(checked), sum(checked))

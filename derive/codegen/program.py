@@ -15,6 +15,7 @@ from functools import lru_cache
 from dataclasses import dataclass, field
 
 import sympy as sp
+from sympy.core.add import _addsort as _args_sort
 from sympy.functions.elementary.miscellaneous import MinMaxBase
 
 from ..mechanics.graph import Graph
@@ -123,15 +124,17 @@ def lower(spec: FunctionSpec, graph: Graph) -> Program:
         ordered = _trig_of_inputs_first(_topological(assignments, flat_outputs),
                                         {s for a in spec.inputs for s in a.symbols})
         # Bare aliases (t = u) left by the CSE are substituted away; the others are renamed t0, t1...
-        rename, temporaries = {}, []
+        rename, aliased, temporaries = {}, set(), []
+        renamed = _Renaming(rename, aliased)
         for old, expr in ordered:
-            expr = sp.sympify(expr).xreplace(rename)
+            expr = renamed(sp.sympify(expr))
             if expr.is_Atom:
                 rename[old] = expr
+                aliased.add(old)
             else:
                 rename[old] = sp.Symbol(f"t{len(temporaries)}", real=True)
                 temporaries.append((rename[old], expr))
-        flat_outputs = [sp.sympify(e).xreplace(rename) for e in flat_outputs]
+        flat_outputs = [renamed(sp.sympify(e)) for e in flat_outputs]
     _check_inputs_cover(spec, temporaries, flat_outputs)
     outputs, start = [], 0
     for out in spec.outputs:
@@ -140,6 +143,50 @@ def lower(spec: FunctionSpec, graph: Graph) -> Program:
     program = Program(spec, temporaries, outputs)
     program.ops = count_ops(program.expressions())
     return program
+
+
+class _Renaming:
+    """expr.xreplace(rename) for the lowering's renaming, without rebuilding every sum and
+    product through sympy's evaluation (a tenth of a 7-joint arm's derive).
+
+    Symbols renamed to fresh symbols (t0, t1 ...: distinct from each other and from every
+    symbol left alone) change no sum or product but the order of its arguments, so sums and
+    products are rebuilt from their renamed arguments sorted as sympy's flatten sorts them
+    (the number first, the rest by ``Basic.compare``).  A symbol renamed to an atom (a bare
+    alias the CSE left, t = u) could merge terms or factors: an expression holding one goes
+    through xreplace.  Every other node is rebuilt as xreplace rebuilds it."""
+
+    def __init__(self, rename: dict, aliased: set):
+        self.rename, self.aliased, self.memo = rename, aliased, {}
+
+    def __call__(self, expr):
+        if self.aliased and not self.aliased.isdisjoint(expr.free_symbols):
+            return expr.xreplace(self.rename)
+        return self._walk(expr)
+
+    def _walk(self, expr):
+        if expr.is_Atom:
+            return self.rename.get(expr, expr)
+        if expr in self.memo:
+            return self.memo[expr]
+        args = [self._walk(a) for a in expr.args]
+        if all(new is old for new, old in zip(args, expr.args)):
+            result = expr
+        elif expr.is_Add or expr.is_Mul:
+            result = type(expr)._from_args(_canonical(args), is_commutative=expr.is_commutative)
+        else:
+            result = expr.func(*args)
+        self.memo[expr] = result
+        return result
+
+
+def _canonical(args: list) -> list:
+    """The arguments of a sum or product in sympy's canonical order (Add.flatten, Mul.flatten):
+    the numeric coefficient first, the other arguments by Basic.compare."""
+    head = args[:1] if args[0].is_Number else []
+    rest = args[len(head):]
+    _args_sort(rest)
+    return head + rest
 
 
 @contextmanager
