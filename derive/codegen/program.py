@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from collections import Counter
 from contextlib import contextmanager
-from functools import lru_cache
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import sympy as sp
 from sympy.core.add import _addsort as _args_sort
