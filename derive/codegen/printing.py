@@ -8,6 +8,7 @@ from contextlib import contextmanager
 from functools import lru_cache
 
 import sympy as sp
+from sympy.core.exprtools import decompose_power
 from sympy.printing.precedence import precedence
 
 
@@ -45,7 +46,62 @@ def integer_temporaries(inputs, temporaries) -> set:
 
 @lru_cache(maxsize=1 << 16)
 def _ordered_terms(expr) -> tuple:
-    return tuple(expr.as_ordered_terms())
+    """expr.as_ordered_terms(): sympy's default order of a sum's terms, by their monomials
+    over the sum's generators sorted by default_sort_key, then by their coefficients.
+
+    sympy's own code (Expr.as_ordered_terms and as_terms, sympy 1.14) but for its complex()
+    of each term's numeric coefficient, which goes through evalf and as_real_imag: half the
+    time of ordering the terms of the Panda's code.  A coefficient only breaks ties between
+    equal monomials, so its conversion to double (complex(float(c))) orders the same; the
+    special case of sympy's (a positive number plus a negative multiple of one factor) is
+    kept.  tests/test_lowering.py compares the two on every sum of an arm's code."""
+    special = _number_first_special_case(expr)
+    if special is not None:
+        return special
+    gens, terms = set(), []
+    for term in expr.args:
+        coeff, rest = term.as_coeff_Mul()
+        coeff = complex(float(coeff)) if coeff.is_Float or coeff.is_Rational else complex(coeff)
+        cpart = {}
+        if rest is not sp.S.One:
+            for factor in sp.Mul.make_args(rest):
+                if factor.is_number:
+                    try:
+                        coeff *= complex(factor)
+                    except (TypeError, ValueError):
+                        pass
+                    else:
+                        continue
+                if not factor.is_commutative:
+                    return tuple(expr.as_ordered_terms())
+                base, exponent = decompose_power(factor)
+                cpart[base] = exponent
+                gens.add(base)
+        terms.append((term, (coeff.real, coeff.imag), cpart))
+    index = {g: i for i, g in enumerate(sorted(gens, key=sp.core.sorting.default_sort_key))}
+
+    def key(item):
+        _, (re, im), cpart = item
+        monomial = [0] * len(index)
+        for base, exponent in cpart.items():
+            monomial[index[base]] = exponent
+        return tuple(-m for m in monomial), (), ((bool(im), im), (re, im))
+    return tuple(term for term, _, _ in sorted(terms, key=key))
+
+
+def _number_first_special_case(expr):
+    """sympy's Add(Number, Mul(Number, x)) with the first number positive and the second
+    negative: the number first (1 - x, not -x + 1)."""
+    if len(expr.args) != 2:
+        return None
+    key = lambda x: not isinstance(x, (sp.Number, sp.NumberSymbol))   # sympy's key
+    add_args = sorted(expr.args, key=key)
+    if isinstance(add_args[0], (sp.Number, sp.NumberSymbol)) and isinstance(add_args[1], sp.Mul):
+        mul_args = sorted(sp.Mul.make_args(add_args[1]), key=key)
+        if (len(mul_args) == 2 and isinstance(mul_args[0], sp.Number)
+                and add_args[0].is_positive and mul_args[0].is_negative):
+            return tuple(add_args)
+    return None
 
 
 @lru_cache(maxsize=1 << 16)
