@@ -119,3 +119,37 @@ def test_the_printers_order_of_terms_is_sympys():
     assert len(sums) > 300
     wrong = [s for s in sums if _ordered_terms(s) != tuple(s.as_ordered_terms())]
     assert not wrong, wrong[:3]
+
+
+def test_the_cse_is_sympys(monkeypatch):
+    """derive/codegen/cse.py rewrites sympy's tree_cse with shortcuts: on every function of a
+    3-joint arm with every controller, of a prismatic arm and of the paper's drone arm (its
+    flight controller and coupled model too), and on sums built to tempt the shortcuts (like
+    terms and numeric bases that only appear once subexpressions are named), it must return
+    what sp.cse(..., order="canonical") returns, argument order included."""
+    from talon_robotics.derive import pipeline
+    from talon_robotics.derive.codegen import cse as ours
+    from talon_robotics.derive.codegen import program
+    from talon_robotics.derive.input.robot import load_robot
+    calls = []
+
+    def both(exprs, symbols):
+        names = [f"_c{k}" for k in range(100000)]
+        expected = sp.cse(exprs, symbols=(sp.Symbol(n, real=True) for n in names), order="canonical")
+        result = ours.cse(exprs, (sp.Symbol(n, real=True) for n in names))
+        assert [r for r, _ in result[0]] == [r for r, _ in expected[0]]
+        for got, want in zip([e for _, e in result[0]] + result[1], [e for _, e in expected[0]] + expected[1]):
+            assert got == want and got.args == want.args, (got, want)
+        calls.append(len(exprs))
+        return ours.cse(exprs, symbols)
+    monkeypatch.setattr(program, "cse", both)
+    x, y, z, w = sp.symbols("x y z w", real=True)
+    # -(x + y) z and 2 (x + y) z are not like terms until x + y is named (and -x - y is
+    # named as minus it): then they merge, as sympy's evaluation merges them
+    both([w + (-x - y) * z + sp.Mul(2, z, x + y), (x + y) * w, sp.exp(x + y) * sp.exp(z) * w + w,
+          sp.exp(x + y) * z, sp.exp(z) * y, sp.sqrt(2) * sp.sqrt(x + 3) * w + w, sp.sqrt(x + 3) * z],
+         iter(sp.numbered_symbols("_c", real=True)))
+    pipeline.derive_all(load_robot(ROOT / "tests" / "robots" / "chain3_standard.yaml"))
+    pipeline.derive_all(load_robot(ROOT / "tests" / "robots_prismatic" / "stanford_modified.yaml"), controllers=())
+    pipeline.run(load_robot(ROOT / "derive" / "input" / "robots" / "paper_drone_arm.yaml"), controllers=())
+    assert len(calls) > 30, calls

@@ -19,6 +19,7 @@ from sympy.core.add import _addsort as _args_sort
 from sympy.functions.elementary.miscellaneous import MinMaxBase
 
 from ..mechanics.graph import Graph
+from .cse import cse
 
 
 @dataclass(frozen=True)
@@ -117,7 +118,7 @@ def lower(spec: FunctionSpec, graph: Graph) -> Program:
     def_symbols = list(defs)
     exprs = [defs[s] for s in def_symbols] + [sp.sympify(e) for out in spec.outputs for e in out.expressions]
     with _min_max_as_built():
-        replacements, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_c", real=True), order="canonical")
+        replacements, reduced = cse(exprs, sp.numbered_symbols("_c", real=True))
         assignments = dict(replacements)
         assignments.update(zip(def_symbols, reduced[:len(def_symbols)]))
         flat_outputs = reduced[len(def_symbols):]

@@ -1,0 +1,135 @@
+"""The lowering's one common-subexpression elimination: sympy's ``cse(exprs, symbols,
+order="canonical")`` with no optimizations, the same result to the argument, cheaper.
+
+sympy's cse is ``opt_cse`` (which this module calls as it is) then ``tree_cse``, which finds
+the repeated subexpressions and rebuilds every expression with them named, walking the
+arguments of each sum and product in ``sp.ordered`` order so that the names do not depend on
+hashes.  ``tree_cse`` is rewritten here (sympy 1.14's, without its matrix and RootOf cases,
+which derived code never holds) with two shortcuts that do not change its result:
+
+* arguments that are all numbers and plain symbols are ordered as ``sp.ordered`` orders
+  them (one node each, so by sort key: the numbers by value, then the symbols by name)
+  without computing sort keys;
+* a sum or product whose arguments only had subexpressions replaced by fresh symbols is
+  rebuilt from its new arguments in flatten's canonical order (the numbers multiplied into
+  one coefficient first, the rest by ``Basic.compare``) instead of through sympy's evaluation:
+  fresh symbols cannot make terms or factors merge.  Where evaluation could change more (a
+  nested sum in a sum, a number times a sum, which sympy distributes), it is kept.
+
+Together they were a third of the CSE's time on the Panda.  tests/test_lowering.py compares
+this with sympy's cse on every function of an arm with every controller.
+"""
+from __future__ import annotations
+
+import sympy as sp
+from sympy.core.add import _addsort as _args_sort
+from sympy.simplify.cse_main import Unevaluated, opt_cse
+from sympy.utilities.iterables import iterable
+
+
+def cse(exprs: list, symbols) -> tuple[list, list]:
+    """(replacements, reduced expressions), as sp.cse(exprs, symbols=symbols,
+    order="canonical") returns them for expressions (not matrices)."""
+    exprs = list(exprs)
+    return tree_cse(exprs, iter(symbols), opt_cse(exprs, "canonical"))
+
+
+def tree_cse(exprs: list, symbols, opt_subs: dict) -> tuple[list, list]:
+    to_eliminate, seen = set(), set()
+    excluded = set()
+
+    def find_repeated(expr):
+        if not isinstance(expr, (sp.Basic, Unevaluated)):
+            return
+        if isinstance(expr, sp.Basic) and (expr.is_Atom or expr.is_Order):
+            if expr.is_Symbol:
+                excluded.add(expr.name)
+            return
+        if iterable(expr):
+            args = expr
+        else:
+            if expr in seen:
+                to_eliminate.add(expr)
+                return
+            seen.add(expr)
+            expr = opt_subs.get(expr, expr)
+            args = expr.args
+        for arg in args:
+            find_repeated(arg)
+
+    for e in exprs:
+        if isinstance(e, sp.Basic):
+            find_repeated(e)
+
+    names = (s for s in symbols if s.name not in excluded)
+    replacements, subs = [], {}
+
+    def rebuild(expr):
+        if not isinstance(expr, (sp.Basic, Unevaluated)) or not expr.args:
+            return expr
+        if iterable(expr):
+            return expr.func(*[rebuild(arg) for arg in expr.args])
+        if expr in subs:
+            return subs[expr]
+        original = expr
+        expr = opt_subs.get(expr, expr)
+        if isinstance(expr, sp.Mul):
+            c, nc = expr.args_cnc()
+            args = nc if c == [1] else _ordered(c) + nc
+        elif isinstance(expr, sp.Add):
+            args = _ordered(list(expr.args))
+        else:
+            args = expr.args
+        new_args = [rebuild(arg) for arg in args]
+        if isinstance(expr, Unevaluated) or not isinstance(args, list):
+            # sympy's compares a list with a tuple here, never equal: always rebuilt
+            new_expr = expr.func(*new_args)
+        elif new_args != args:
+            new_expr = _rebuilt(expr, new_args)
+        else:
+            new_expr = expr
+        if original in to_eliminate:
+            symbol = next(names)
+            subs[original] = symbol
+            replacements.append((symbol, new_expr))
+            return symbol
+        return new_expr
+
+    return replacements, [rebuild(e) if isinstance(e, sp.Basic) else e for e in exprs]
+
+
+def _ordered(args: list) -> list:
+    """list(sp.ordered(args)), without sort keys when every argument is a number or a plain
+    symbol."""
+    numbers = [a for a in args if a.is_Number]
+    if len(numbers) + sum(type(a) is sp.Symbol for a in args) == len(args):
+        return sorted(numbers) + sorted((a for a in args if not a.is_Number), key=lambda s: s.name)
+    return list(sp.ordered(args))
+
+
+def _rebuilt(expr, new_args: list):
+    """type(expr)(*new_args) for a sum or product: from the arguments in canonical order
+    where evaluation could only sort them (the terms' non-numeric parts, or the factors'
+    bases, distinct and not numbers; no sum in a sum or a product; a product's numbers
+    multiplied into one finite, non-zero coefficient and no sum among its factors, which
+    sympy would distribute the coefficient over), else through sympy's evaluation."""
+    kind = type(expr)
+    numbers = [a for a in new_args if a.is_Number]
+    rest = [a for a in new_args if not a.is_Number]
+    if (expr.is_commutative and rest and not any(type(a) is kind or a.is_number for a in rest)
+            and _distinct(a.as_coeff_Mul()[1] if kind is sp.Add else a.as_base_exp()[0] for a in rest)):
+        if kind is sp.Add and len(numbers) <= 1:
+            _args_sort(rest)
+            return sp.Add._from_args(numbers + rest, is_commutative=True)
+        if kind is sp.Mul and not any(a.is_Add or a.as_base_exp()[0].is_number for a in rest):
+            coefficient = sp.Mul(*numbers)
+            if coefficient.is_finite and not coefficient.is_zero:
+                _args_sort(rest)
+                head = [] if coefficient is sp.S.One else [coefficient]
+                return sp.Mul._from_args(head + rest, is_commutative=True)
+    return expr.func(*new_args)
+
+
+def _distinct(items) -> bool:
+    items = list(items)
+    return len(set(items)) == len(items)
