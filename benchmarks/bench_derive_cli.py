@@ -130,7 +130,7 @@ def phases(robot_path: Path) -> None:
         setattr(module, name, wrapper)
         return function
 
-    stages = [(program.sp, "cse", "sympy's CSE"), (pipeline, "lower", "lowering, besides the CSE"),
+    stages = [(program, "cse", "the CSE (derive/codegen/cse.py)"), (pipeline, "lower", "lowering, besides the CSE"),
               (pipeline, "model_and_base", "the model's sympy derivation and the base parameters"),
               (gains, "robot_ranges", "robot-aware gains (numeric)"),
               (pipeline, "control_specs", "controller specs"),
