@@ -52,9 +52,10 @@ def _ordered_terms(expr) -> tuple:
     sympy's own code (Expr.as_ordered_terms and as_terms, sympy 1.14) but for its complex()
     of each term's numeric coefficient, which goes through evalf and as_real_imag: half the
     time of ordering the terms of the Panda's code.  A coefficient only breaks ties between
-    equal monomials, so its conversion to double (complex(float(c))) orders the same; the
-    special case of sympy's (a positive number plus a negative multiple of one factor) is
-    kept.  tests/test_lowering.py compares the two on every sum of an arm's code."""
+    equal monomials, which the distinct terms of a sum have only when an irrational constant
+    is folded into a coefficient, so its conversion to double (complex(float(c))) orders the
+    same; the special case of sympy's (a positive number plus a negative multiple of one
+    factor) is kept.  tests/test_lowering.py compares the two on every sum of an arm's code."""
     special = _number_first_special_case(expr)
     if special is not None:
         return special
