@@ -170,7 +170,9 @@ def joints(draw):
 @st.composite
 def chains(draw):
     """1-7 joints, at least one movable; the tip link has a body with positive moments, so
-    that every joint moves some inertia (else M is singular and FD undefined)."""
+    that every joint moves some inertia.  That does not make M regular: joints with dependent
+    axes and only massless links between them (two coaxial revolute joints, two parallel
+    prismatic ones) cancel, and the test expects derive to refuse those chains."""
     chain = draw(st.lists(joints(), min_size=1, max_size=7).filter(lambda js: any(j["type"] != "fixed" for j in js)))
     chain[-1] = {**chain[-1], "inertial": draw(inertials(massless_allowed=False))}
     return chain
