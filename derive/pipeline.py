@@ -94,9 +94,9 @@ def check_mass_matrix(robot: Robot, program: Program) -> None:
     null = np.abs(vectors[k][:, 0])
     # the eigenvector of a (near) zero eigenvalue is exact to about eps ||M|| / (the next
     # eigenvalue): far below this share of its largest entry
-    involved = [i for i in np.argsort(-null) if null[i] > 1e-6 * null.max()]
+    involved = [int(i) for i in np.flatnonzero(null > 1e-6 * null.max())]
     urdf = robot.dh == "urdf"
-    names = [robot.joints[i].name if urdf else f"joints[{i}]" for i in sorted(involved)]
+    names = [robot.joints[i].name if urdf else f"joints[{i}]" for i in involved]
     at = f"M(q) is singular at q = ({', '.join(f'{x:.3g}' for x in q[k])})"
     if len(involved) == 1:
         along = "along" if getattr(robot.joints[involved[0]], "type", "revolute") == "prismatic" else "about"

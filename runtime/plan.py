@@ -334,10 +334,10 @@ def _check_flight_gains(study: Study, robot: RobotFiles, fail) -> None:
     """The study's flight_gains on the flight controller's defaults (names, sizes), and its
     period a whole multiple of the study's."""
     from .models import python_flight_control
-    defaults = python_flight_control(robot).flight_init()
-    params = apply_overrides(defaults, study.platform.flight_gains, "platform.flight_gains",
+    module = python_flight_control(robot)
+    params = apply_overrides(module.flight_init(), study.platform.flight_gains, "platform.flight_gains",
                              lambda where, message: StudyFileError(study.source, where, message), fixed=(),
-                             domains=getattr(python_flight_control(robot), "FLIGHT_DOMAINS", {}))
+                             domains=getattr(module, "FLIGHT_DOMAINS", {}))
     flight_dt = float(params.get("dt", study.dt))
     ratio = flight_dt / study.dt
     if not (ratio >= 1 - 1e-9 and abs(ratio - round(ratio)) <= 1e-9 * ratio):

@@ -119,15 +119,21 @@ def _rebuilt(expr, new_args: list):
     if (expr.is_commutative and rest and not any(type(a) is kind or a.is_number for a in rest)
             and _distinct(a.as_coeff_Mul()[1] if kind is sp.Add else a.as_base_exp()[0] for a in rest)):
         if kind is sp.Add and len(numbers) <= 1:
-            _args_sort(rest)
-            return sp.Add._from_args(numbers + rest, is_commutative=True)
+            return sp.Add._from_args(in_flatten_order(new_args), is_commutative=True)
         if kind is sp.Mul and not any(a.is_Add or a.as_base_exp()[0].is_number for a in rest):
             coefficient = sp.Mul(*numbers)
             if coefficient.is_finite and not coefficient.is_zero:
-                _args_sort(rest)
                 head = [] if coefficient is sp.S.One else [coefficient]
-                return sp.Mul._from_args(head + rest, is_commutative=True)
+                return sp.Mul._from_args(in_flatten_order(head + rest), is_commutative=True)
     return expr.func(*new_args)
+
+
+def in_flatten_order(args: list) -> list:
+    """The arguments of a sum or product (at most one number) in the order sympy's flatten
+    leaves them: the number first, the others by Basic.compare."""
+    rest = [a for a in args if not a.is_Number]
+    _args_sort(rest)
+    return [a for a in args if a.is_Number] + rest
 
 
 def _distinct(items) -> bool:

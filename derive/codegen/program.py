@@ -15,11 +15,10 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import sympy as sp
-from sympy.core.add import _addsort as _args_sort
 from sympy.functions.elementary.miscellaneous import MinMaxBase
 
 from ..mechanics.graph import Graph
-from .cse import cse
+from .cse import cse, in_flatten_order
 
 
 @dataclass(frozen=True)
@@ -174,20 +173,11 @@ class _Renaming:
         if all(new is old for new, old in zip(args, expr.args)):
             result = expr
         elif expr.is_Add or expr.is_Mul:
-            result = type(expr)._from_args(_canonical(args), is_commutative=expr.is_commutative)
+            result = type(expr)._from_args(in_flatten_order(args), is_commutative=expr.is_commutative)
         else:
             result = expr.func(*args)
         self.memo[expr] = result
         return result
-
-
-def _canonical(args: list) -> list:
-    """The arguments of a sum or product in sympy's canonical order (Add.flatten, Mul.flatten):
-    the numeric coefficient first, the other arguments by Basic.compare."""
-    head = args[:1] if args[0].is_Number else []
-    rest = args[len(head):]
-    _args_sort(rest)
-    return head + rest
 
 
 @contextmanager
