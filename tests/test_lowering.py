@@ -106,9 +106,9 @@ def test_the_fast_renaming_equals_xreplace(monkeypatch):
 
 
 def test_the_printers_order_of_terms_is_sympys():
-    """printing._ordered_terms reimplements sympy's as_ordered_terms (cheaper coefficients):
+    """canonical.ordered_terms reimplements sympy's as_ordered_terms (cheaper coefficients):
     on every sum of a 3-joint arm's model and controllers it must give sympy's order."""
-    from talon_robotics.derive.codegen.printing import _ordered_terms
+    from talon_robotics.derive.canonical import ordered_terms
     from talon_robotics.derive.input.robot import load_robot
     from talon_robotics.derive.pipeline import derive_all
     derived = derive_all(load_robot(ROOT / "tests" / "robots" / "chain3_standard.yaml"))
@@ -117,7 +117,7 @@ def test_the_printers_order_of_terms_is_sympys():
     x, y = sp.symbols("x y", real=True)
     sums |= {1 - x, x - 1, sp.Float(0.5) - 2 * x * y, x**2 + x + 1, sp.sqrt(2) * x + x + y}
     assert len(sums) > 300
-    wrong = [s for s in sums if _ordered_terms(s) != tuple(s.as_ordered_terms())]
+    wrong = [s for s in sums if ordered_terms(s) != tuple(s.as_ordered_terms())]
     assert not wrong, wrong[:3]
 
 

@@ -1,10 +1,12 @@
 """The lowering's one common-subexpression elimination: sympy's ``cse(exprs, symbols,
 order="canonical")`` with no optimizations, the same result to the argument, cheaper.
 
-sympy's cse is ``opt_cse`` (which this module calls as it is) then ``tree_cse``, which finds
-the repeated subexpressions and rebuilds every expression with them named, walking the
+sympy's cse is ``opt_cse`` then ``tree_cse``, which finds the repeated subexpressions and rebuilds every expression with them named, walking the
 arguments of each sum and product in ``sp.ordered`` order so that the names do not depend on
-hashes.  ``tree_cse`` is rewritten here (sympy 1.14's, without its matrix and RootOf cases,
+hashes.  ``opt_cse`` is sympy 1.14's for expressions (no matrices), but for its test
+whether a sum or product could extract a minus sign (:func:`derive.canonical.could_extract_minus_sign`,
+the same answer without building the expression's negation and both sort keys).
+``tree_cse`` is rewritten here (sympy 1.14's, without its matrix and RootOf cases,
 which derived code never holds) with two shortcuts that do not change its result:
 
 * arguments that are all numbers and plain symbols are ordered as ``sp.ordered`` orders
@@ -23,15 +25,63 @@ from __future__ import annotations
 
 import sympy as sp
 from sympy.core.add import _addsort as _args_sort
-from sympy.simplify.cse_main import Unevaluated, opt_cse
-from sympy.utilities.iterables import iterable
+from sympy.core.containers import OrderedSet
+from sympy.simplify.cse_main import Unevaluated, match_common_args
+from sympy.utilities.iterables import iterable, topological_sort
+
+from ..canonical import could_extract_minus_sign
 
 
 def cse(exprs: list, symbols) -> tuple[list, list]:
     """(replacements, reduced expressions), as sp.cse(exprs, symbols=symbols,
     order="canonical") returns them for expressions (not matrices)."""
     exprs = list(exprs)
-    return tree_cse(exprs, iter(symbols), opt_cse(exprs, "canonical"))
+    return tree_cse(exprs, iter(symbols), opt_cse(exprs))
+
+
+def opt_cse(exprs: list) -> dict:
+    """sympy's opt_cse(exprs, order="canonical") for expressions: the negative sums and
+    products named as -1 times their negation, the common arguments of sums and of products
+    (match_common_args) as substitutions."""
+    opt_subs, adds, muls = {}, OrderedSet(), OrderedSet()
+    seen, collapsible = set(), set()
+
+    def find_opts(expr):
+        if not isinstance(expr, sp.Basic) or expr.is_Atom or expr.is_Order:
+            return
+        if expr in seen:
+            return
+        seen.add(expr)
+        for arg in expr.args:
+            find_opts(arg)
+        if could_extract_minus_sign(expr):
+            negated = sp.Add(*(-term for term in expr.args)) if expr.is_Add else -expr
+            if not negated.is_Atom:
+                opt_subs[expr] = Unevaluated(sp.Mul, (sp.S.NegativeOne, negated))
+                seen.add(negated)
+                expr = negated
+        if expr.is_Mul or expr.is_Add:
+            (collapsible if len(expr.args) == 1 else muls if expr.is_Mul else adds).add(expr)
+        elif expr.is_Pow and expr.exp.could_extract_minus_sign():
+            opt_subs[expr] = Unevaluated(sp.Pow, (sp.Pow(expr.base, -expr.exp), -1))
+
+    for e in exprs:
+        find_opts(e)
+    edges = [(s, s.args[0]) for s in collapsible if s.args[0] in collapsible]
+    for e in reversed(topological_sort((collapsible, edges))):
+        opt_subs[e] = opt_subs.get(e.args[0], e.args[0])
+    commutative_muls = OrderedSet()
+    for m in muls:
+        c, nc = m.args_cnc(cset=False)
+        if c:
+            c_mul = m.func(*c)
+            if nc:
+                opt_subs[m] = m.func(*nc) if c_mul == 1 else m.func(c_mul, m.func(*nc), evaluate=False)
+            if len(c) > 1:
+                commutative_muls.add(c_mul)
+    match_common_args(sp.Add, adds, opt_subs)
+    match_common_args(sp.Mul, commutative_muls, opt_subs)
+    return opt_subs
 
 
 def tree_cse(exprs: list, symbols, opt_subs: dict) -> tuple[list, list]:

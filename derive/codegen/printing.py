@@ -8,8 +8,11 @@ from contextlib import contextmanager
 from functools import lru_cache
 
 import sympy as sp
-from sympy.core.exprtools import decompose_power
-from sympy.printing.precedence import precedence
+from sympy.core.mul import _keep_coeff
+from sympy.printing.precedence import PRECEDENCE
+from sympy.printing.precedence import precedence as sympy_precedence
+
+from ..canonical import ordered_terms, precedence
 
 
 def float_literal(x) -> str:
@@ -45,69 +48,40 @@ def integer_temporaries(inputs, temporaries) -> set:
 
 
 @lru_cache(maxsize=1 << 16)
-def _ordered_terms(expr) -> tuple:
-    """expr.as_ordered_terms(): sympy's default order of a sum's terms, by their monomials
-    over the sum's generators sorted by default_sort_key, then by their coefficients.
-
-    sympy's own code (Expr.as_ordered_terms and as_terms, sympy 1.14) but for its complex()
-    of each term's numeric coefficient, which goes through evalf and as_real_imag: half the
-    time of ordering the terms of the Panda's code.  A coefficient only breaks ties between
-    equal monomials, which the distinct terms of a sum have only when an irrational constant
-    is folded into a coefficient, so its conversion to double (complex(float(c))) orders the
-    same; the special case of sympy's (a positive number plus a negative multiple of one
-    factor) is kept.  tests/test_lowering.py compares the two on every sum of an arm's code."""
-    special = _number_first_special_case(expr)
-    if special is not None:
-        return special
-    gens, terms = set(), []
-    for term in expr.args:
-        coeff, rest = term.as_coeff_Mul()
-        coeff = complex(float(coeff)) if coeff.is_Float or coeff.is_Rational else complex(coeff)
-        cpart = {}
-        if rest is not sp.S.One:
-            for factor in sp.Mul.make_args(rest):
-                if factor.is_number:
-                    try:
-                        coeff *= complex(factor)
-                    except (TypeError, ValueError):
-                        pass
-                    else:
-                        continue
-                if not factor.is_commutative:
-                    return tuple(expr.as_ordered_terms())
-                base, exponent = decompose_power(factor)
-                cpart[base] = exponent
-                gens.add(base)
-        terms.append((term, (coeff.real, coeff.imag), cpart))
-    index = {g: i for i, g in enumerate(sorted(gens, key=sp.core.sorting.default_sort_key))}
-
-    def key(item):
-        _, (re, im), cpart = item
-        monomial = [0] * len(index)
-        for base, exponent in cpart.items():
-            monomial[index[base]] = exponent
-        return tuple(-m for m in monomial), (), ((bool(im), im), (re, im))
-    return tuple(term for term, _, _ in sorted(terms, key=key))
+def _mul_parts(expr) -> tuple:
+    """What sympy's CodePrinter._print_Mul (sympy 1.14) finds in a product before it prints
+    anything: the sign, the numerator's and the denominator's factors in print order, and the
+    denominator factors it parenthesises (a power -1 of a product).  None of it depends on the
+    language, and finding it (the factors' sort keys, the product rebuilt without its sign,
+    the denominators' powers) costs more than printing them: computed once for the C and the
+    Python printer.  tests/test_canonical.py compares the printed code with sympy's."""
+    c, e = expr.as_coeff_Mul()
+    sign = ""
+    if c < 0:
+        expr, sign = _keep_coeff(-c, e), "-"
+    numerator, denominator, pow_paren = [], [], []
+    for item in expr.as_ordered_factors():
+        if item.is_commutative and item.is_Pow and item.exp.is_Rational and item.exp.is_negative:
+            if item.exp != -1:
+                denominator.append(sp.Pow(item.base, -item.exp, evaluate=False))
+            else:
+                if len(item.args[0].args) != 1 and isinstance(item.base, sp.Mul):
+                    pow_paren.append(item)
+                denominator.append(sp.Pow(item.base, -item.exp))
+        else:
+            numerator.append(item)
+    parenthesised = tuple(denominator.index(item.base) for item in pow_paren if item.base in denominator)
+    return sign, tuple(numerator or [sp.S.One]), tuple(denominator), parenthesised
 
 
-def _number_first_special_case(expr):
-    """sympy's Add(Number, Mul(Number, x)) with the first number positive and the second
-    negative: the number first (1 - x, not -x + 1)."""
-    if len(expr.args) != 2:
-        return None
-    key = lambda x: not isinstance(x, (sp.Number, sp.NumberSymbol))   # sympy's key
-    add_args = sorted(expr.args, key=key)
-    if isinstance(add_args[0], (sp.Number, sp.NumberSymbol)) and isinstance(add_args[1], sp.Mul):
-        mul_args = sorted(sp.Mul.make_args(add_args[1]), key=key)
-        if (len(mul_args) == 2 and isinstance(mul_args[0], sp.Number)
-                and add_args[0].is_positive and mul_args[0].is_negative):
-            return tuple(add_args)
-    return None
+# sympy's weight for a unary minus: between a product's and a power's
+_UNARY_MINUS = 0.5 * (PRECEDENCE["Pow"] + PRECEDENCE["Mul"])
 
 
-@lru_cache(maxsize=1 << 16)
-def _precedence(expr) -> int:
-    return precedence(expr)
+def _one_plain_line(text: str) -> bool:
+    """A line that the code printers' formatting leaves as it is (the C printer's
+    indentation moves lines that start or end with a bracket)."""
+    return text.splitlines() == [text] and not text.startswith((" ", "\t", "}", ")")) and not text.endswith(("{", "("))
 
 
 class BranchPrinting:
@@ -141,17 +115,64 @@ class BranchPrinting:
         # Ordering a sum's terms (sympy's default order) costs more than the rest of its
         # printing, and the C and the Python printers print the same sums: once each.
         if (order or self.order) is None:
-            return list(_ordered_terms(expr))
+            return list(ordered_terms(expr))
         return super()._as_ordered_terms(expr, order)
 
     def parenthesize(self, item, level, strict=False):
         # sympy's, with the precedence memoised: that of a product asks whether it could
         # extract a minus sign, which builds its negation
-        p = _precedence(item) if isinstance(item, sp.Basic) else precedence(item)
+        p = precedence(item) if isinstance(item, sp.Basic) else sympy_precedence(item)
         return f"({self._print(item)})" if p < level or (not strict and p <= level) else self._print(item)
 
     def _handle_UnevaluatedExpr(self, expr):
         return expr     # no UnevaluatedExpr in derived code: skip sympy's walk looking for one
+
+    # ---- sympy's printing of one expression, sums and products, with their fixed costs cut:
+    # the same text (tests/test_canonical.py compares the files derive writes for three robots)
+
+    def doprint(self, expr, assign_to=None):
+        """CodePrinter.doprint of one expression: what it returns when nothing in the
+        expression is unsupported and no number constant needs declaring, without the set-up
+        and the formatting it does per call (a tenth of the printing time); anything else
+        goes through sympy's."""
+        if assign_to is None and isinstance(expr, sp.Basic):
+            self._not_supported, self._number_symbols = set(), set()
+            text = self._print(expr)
+            if not (self._not_supported or self._number_symbols) and _one_plain_line(text):
+                return text
+        return super().doprint(expr, assign_to)
+
+    def _print_Add(self, expr, order=None):
+        # StrPrinter._print_Add with the precedences memoised (a product's builds its negation)
+        terms = self._as_ordered_terms(expr, order=order)
+        level, parts = precedence(expr), []
+        for term in terms:
+            text = self._print(term)
+            sign = "+"
+            if text.startswith("-") and not term.is_Add:
+                sign, text = "-", text[1:]
+            parts += [sign, f"({text})" if precedence(term) < level or term.is_Add else text]
+        sign = parts.pop(0)
+        return ("" if sign == "+" else sign) + " ".join(parts)
+
+    def _print_Mul(self, expr):
+        # CodePrinter._print_Mul with the analysis of the product shared by both languages
+        if self.order is not None or expr in getattr(self, "math_macros", ()):
+            return super()._print_Mul(expr)
+        sign, numerator, denominator, parenthesised = _mul_parts(expr)
+        level = precedence(expr)
+        if len(numerator) == 1 and sign == "-":
+            a = [self.parenthesize(numerator[0], _UNARY_MINUS)]
+        else:
+            a = [self.parenthesize(x, level) for x in numerator]
+        b = [self.parenthesize(x, level) for x in denominator]
+        for k in parenthesised:
+            b[k] = f"({b[k]})"
+        if not b:
+            return sign + "*".join(a)
+        if len(b) == 1:
+            return sign + "*".join(a) + "/" + b[0]
+        return sign + "*".join(a) + f"/({'*'.join(b)})"
 
     def _print_Relational(self, expr):
         integer = (is_integer_valued(expr.lhs, self.int_symbols)

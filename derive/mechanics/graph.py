@@ -13,6 +13,8 @@ import math
 
 import sympy as sp
 
+from ..canonical import could_extract_minus_sign
+
 
 class Graph:
     """An ordered list of definitions ``symbol = expression`` built during a derivation.
@@ -33,7 +35,7 @@ class Graph:
         known = self._by_expression.get(expr)
         if known is not None:
             return known
-        if expr.could_extract_minus_sign():
+        if could_extract_minus_sign(expr):
             return -self.let(-expr)
         symbol = sp.Symbol(f"{self.prefix}{len(self.definitions)}", real=True)
         self.definitions[symbol] = expr

@@ -1,0 +1,134 @@
+"""sympy's canonical choices, computed as sympy computes them but without its detours.
+
+Which sign of a sum is named (``could_extract_minus_sign``), in which order a sum's terms
+are printed (``ordered_terms``), and how tightly a product binds (``precedence``): sympy
+decides each by building the negation of the expression or by converting numbers through
+evalf, which costs more than the decision.  These functions give sympy's answers (sympy
+1.14) from what the expression already holds; tests/test_canonical.py compares each with
+sympy's on every expression of several arms' code, and the generated files are
+byte-identical with them and without them.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import sympy as sp
+from sympy.core.exprtools import decompose_power
+from sympy.core.function import Function
+from sympy.core.sorting import default_sort_key
+from sympy.printing.precedence import PRECEDENCE
+from sympy.printing.precedence import precedence as sympy_precedence
+
+
+def mul_could_extract_minus_sign(product) -> bool:
+    """Mul.could_extract_minus_sign: ``False if m == -m else (c.is_Number and c < 0)`` for
+    the first argument c.  -m differs from m whenever c is a Number (no Mul has a NaN
+    coefficient: it would have evaluated to NaN), and when c is not a Number both branches
+    are False, so the negation need not be built."""
+    c = product.args[0]
+    return bool(c.is_Number and c.is_extended_negative)
+
+
+def could_extract_minus_sign(expr) -> bool:
+    """expr.could_extract_minus_sign() (sympy 1.14).  A sum: more negative than positive
+    terms, or, as many, ``expr.sort_key() < (-expr).sort_key()``.  A sum's sort key is that of
+    its terms in as_ordered_terms order; where the first term's monomial is strictly first,
+    -expr's first term is its negation, and a term's key and its negation's differ first in
+    the coefficient c (c against -c), so the comparison is c < 0.  (A Dummy's key has a form
+    of its own, but its length field orders d and -d as their coefficients do; a number's
+    class sorts before every other, which as_ordered_terms's special case, 1 - x, cannot
+    reverse.)  Equal leading monomials (sqrt(2) x - x) and that special case go through
+    sympy's comparison."""
+    if expr.is_Mul:
+        return mul_could_extract_minus_sign(expr)
+    if not expr.is_Add:
+        return expr.could_extract_minus_sign()
+    negative = sum(1 for term in expr.args if (mul_could_extract_minus_sign(term) if term.is_Mul
+                                                 else term.could_extract_minus_sign()))
+    positive = len(expr.args) - negative
+    if positive != negative:
+        return negative > positive
+    ordered, monomials = _ordered_terms_and_monomials(expr)
+    if monomials is None or monomials[0] == monomials[1]:
+        return bool(expr.sort_key() < (-expr).sort_key())
+    return bool(ordered[0].as_coeff_Mul()[0] < 0)
+
+
+@lru_cache(maxsize=1 << 16)
+def precedence(expr) -> int:
+    """sympy's printing precedence (memoised), a product's without building its negation."""
+    if type(expr) is sp.Mul:
+        if any(hasattr(arg, "precedence") and isinstance(arg, Function) and arg.precedence < PRECEDENCE["Mul"]
+               for arg in expr.args):
+            return PRECEDENCE["Mul"]
+        return PRECEDENCE["Add"] if mul_could_extract_minus_sign(expr) else PRECEDENCE["Mul"]
+    return sympy_precedence(expr)
+
+
+def ordered_terms(expr) -> tuple:
+    """expr.as_ordered_terms(): sympy's default order of a sum's terms, by their monomials
+    over the sum's generators sorted by default_sort_key, then by their coefficients.
+
+    sympy's own code (Expr.as_ordered_terms and as_terms, sympy 1.14) but for its complex()
+    of each term's numeric coefficient, which goes through evalf and as_real_imag: half the
+    time of ordering the terms of the Panda's code.  A coefficient only breaks ties between
+    equal monomials, which the distinct terms of a sum have only when an irrational constant
+    is folded into a coefficient, so its conversion to double (complex(float(c))) orders the
+    same; the special case of sympy's (a positive number plus a negative multiple of one
+    factor) is kept."""
+    return _ordered_terms_and_monomials(expr)[0]
+
+
+@lru_cache(maxsize=1 << 16)
+def _ordered_terms_and_monomials(expr) -> tuple:
+    """(the terms in as_ordered_terms order, their monomials' sort keys in that order), or
+    (the terms, None) where sympy's order did not come from the monomials alone (its special
+    case, non-commutative factors)."""
+    special = _number_first_special_case(expr)
+    if special is not None:
+        return special, None
+    gens, terms = set(), []
+    for term in expr.args:
+        coeff, rest = term.as_coeff_Mul()
+        coeff = complex(float(coeff)) if coeff.is_Float or coeff.is_Rational else complex(coeff)
+        cpart = {}
+        if rest is not sp.S.One:
+            for factor in sp.Mul.make_args(rest):
+                if factor.is_number:
+                    try:
+                        coeff *= complex(factor)
+                    except (TypeError, ValueError):
+                        pass
+                    else:
+                        continue
+                if not factor.is_commutative:
+                    return tuple(expr.as_ordered_terms()), None
+                base, exponent = decompose_power(factor)
+                cpart[base] = exponent
+                gens.add(base)
+        terms.append((term, (coeff.real, coeff.imag), cpart))
+    index = {g: i for i, g in enumerate(sorted(gens, key=default_sort_key))}
+
+    def key(item):
+        _, (re, im), cpart = item
+        monomial = [0] * len(index)
+        for base, exponent in cpart.items():
+            monomial[index[base]] = exponent
+        return tuple(-m for m in monomial), (), ((bool(im), im), (re, im))
+    keyed = sorted(((key(item), item[0]) for item in terms), key=lambda pair: pair[0])
+    return tuple(term for _, term in keyed), tuple(k[:2] for k, _ in keyed)
+
+
+def _number_first_special_case(expr):
+    """sympy's Add(Number, Mul(Number, x)) with the first number positive and the second
+    negative: the number first (1 - x, not -x + 1)."""
+    if len(expr.args) != 2:
+        return None
+    key = lambda x: not isinstance(x, (sp.Number, sp.NumberSymbol))   # sympy's key
+    add_args = sorted(expr.args, key=key)
+    if isinstance(add_args[0], (sp.Number, sp.NumberSymbol)) and isinstance(add_args[1], sp.Mul):
+        mul_args = sorted(sp.Mul.make_args(add_args[1]), key=key)
+        if (len(mul_args) == 2 and isinstance(mul_args[0], sp.Number)
+                and add_args[0].is_positive and mul_args[0].is_negative):
+            return tuple(add_args)
+    return None

@@ -1,0 +1,145 @@
+"""derive/canonical.py and the printers' shortcuts give sympy's answers.
+
+Each shortcut replaces a sympy computation whose result the generated code depends on (the
+sign under which a sum is named, the order of a sum's terms, a product's precedence, the
+printed text), so each is compared with the sympy code it replaces: on every call that
+arms' derivations make, and on expressions built to reach the cases that go through sympy."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import sympy as sp
+from sympy.printing.c import C89CodePrinter
+from sympy.printing.codeprinter import CodePrinter
+from sympy.printing.precedence import precedence as sympy_precedence
+from sympy.printing.printer import Printer
+from sympy.printing.str import StrPrinter
+from talon_robotics.derive import canonical, pipeline
+from talon_robotics.derive.codegen import cse
+from talon_robotics.derive.codegen.c.printer import CPrinter
+from talon_robotics.derive.codegen.python.printer import PythonPrinter
+from talon_robotics.derive.input.robot import load_robot
+from talon_robotics.derive.mechanics import graph
+
+ROOT = Path(__file__).resolve().parent.parent
+x, y, z = sp.symbols("x y z", real=True)
+d = sp.Dummy("d")
+A, B = sp.symbols("A B", commutative=False)
+n = sp.Symbol("n", negative=True)
+
+# sums and products that reach every branch: ties of negative and positive terms with
+# distinct monomials (the shortcut), with equal monomials (sqrt(2) x - x), as_ordered_terms's
+# special case (1 - x) and its mirror, two terms with a number, a Dummy, non-commutative
+# factors, floats and non-finite coefficients
+CRAFTED = [x - y, y - x, -x + y + z - 2 * x * y, 1 - x, x - 1, -1 - x, 2 - 3 * x, -2 + 3 * x,
+           sp.sqrt(2) * x - x, x - sp.sqrt(2) * x, sp.pi - x, x - sp.pi, d - x, x - d, -d + y,
+           sp.Float(0.5) * x - sp.Float(0.25) * y, -sp.Float(0.5) * x + sp.Float(0.25) * y,
+           x**2 - x, x - x**2, sp.sin(x) - sp.cos(x), sp.cos(x) - sp.sin(x), -x * y + z * x - y * z + 1,
+           A * B - B * A, -2 * x * y, 2 * x * y, -x * y, sp.oo * x, -sp.oo * x, sp.zoo * x,
+           x * y - x * y**2 + x**2 * y - x**2, sp.exp(x) - sp.exp(y), -(x + y) * z, -sp.Rational(1, 3) * x,
+           n * x, n * sp.sin(x), n * sp.sin(x) - y + z, 1 + n]
+
+
+def _agrees(expr) -> bool:
+    if expr.is_Mul:
+        assert canonical.mul_could_extract_minus_sign(expr) == expr.could_extract_minus_sign(), expr
+    assert canonical.could_extract_minus_sign(expr) == expr.could_extract_minus_sign(), expr
+    assert canonical.precedence(expr) == sympy_precedence(expr), expr
+    if expr.is_Add and expr.is_commutative:
+        assert canonical.ordered_terms(expr) == tuple(expr.as_ordered_terms()), expr
+    return True
+
+
+@pytest.mark.parametrize("expr", CRAFTED, ids=str)
+def test_crafted_sums_and_products(expr):
+    assert _agrees(expr)
+    assert _agrees(-expr)
+
+
+def test_the_crafted_cases_reach_both_branches_of_a_tie():
+    """The shortcut and sympy's sort keys both decide ties above (else the test above would
+    not test the shortcut)."""
+    ties = [e for e in CRAFTED if e.is_Add and e.is_commutative
+            and 2 * sum(canonical.could_extract_minus_sign(t) for t in e.args) == len(e.args)]
+    monomials = [canonical._ordered_terms_and_monomials(e)[1] for e in ties]
+    shortcut = [e for e, m in zip(ties, monomials) if m is not None and m[0] != m[1]]
+    assert len(shortcut) >= 10 and len(ties) - len(shortcut) >= 3, (ties, shortcut)
+    assert {canonical.could_extract_minus_sign(e) for e in shortcut} == {True, False}
+
+
+def test_every_sign_the_derivations_ask_is_sympys(monkeypatch):
+    """Graph.let and the CSE ask for the sign of every sum and product they name: on every
+    such call of a 3-joint arm with every controller, a prismatic arm and the paper's drone
+    arm (flight controller and coupled model too), the answer is sympy's."""
+    calls = []
+
+    def both(expr):
+        answer = canonical.could_extract_minus_sign(expr)
+        assert answer == expr.could_extract_minus_sign(), expr
+        calls.append(expr.is_Add and 2 * sum(t.could_extract_minus_sign() for t in expr.args) == len(expr.args))
+        return answer
+    monkeypatch.setattr(graph, "could_extract_minus_sign", both)
+    monkeypatch.setattr(cse, "could_extract_minus_sign", both)
+    pipeline.derive_all(load_robot(ROOT / "tests" / "robots" / "chain3_standard.yaml"))
+    pipeline.derive_all(load_robot(ROOT / "tests" / "robots_prismatic" / "stanford_modified.yaml"), controllers=())
+    pipeline.run(load_robot(ROOT / "derive" / "input" / "robots" / "paper_drone_arm.yaml"), controllers=())
+    assert len(calls) > 3000 and sum(calls) > 500, (len(calls), sum(calls))
+
+
+def _sympys_printing(monkeypatch):
+    """The printers as they print through sympy's own methods (the reference)."""
+    from talon_robotics.derive.codegen import printing
+    monkeypatch.setattr(printing.BranchPrinting, "doprint", CodePrinter.doprint)
+    monkeypatch.setattr(printing.BranchPrinting, "_print_Add", StrPrinter._print_Add)
+    monkeypatch.setattr(printing.BranchPrinting, "_as_ordered_terms", Printer._as_ordered_terms)
+    monkeypatch.setattr(printing.BranchPrinting, "parenthesize", StrPrinter.parenthesize)
+    monkeypatch.setattr(CPrinter, "_print_Mul", C89CodePrinter._print_Mul, raising=False)
+    monkeypatch.setattr(PythonPrinter, "_print_Mul", CodePrinter._print_Mul, raising=False)
+
+
+@pytest.mark.parametrize("path", ["tests/robots/chain3_standard.yaml", "tests/robots_prismatic/rpr_standard.yaml",
+                                  "derive/input/robots/paper_drone_arm.yaml"])
+def test_the_printed_files_are_sympys(path, monkeypatch):
+    """Every file derive writes (C, Python, CasADi; every controller, the flight controller
+    and the coupled model of a robot with a platform) is the same text whether the printers
+    use their shortcuts or sympy's own doprint, sum, product, term order and parentheses."""
+    robot = load_robot(ROOT / path)
+    fast = pipeline.run(robot).files
+    with monkeypatch.context() as patch:
+        _sympys_printing(patch)
+        reference = pipeline.run(robot).files
+    assert fast.keys() == reference.keys()
+    differing = [name for name in fast if fast[name] != reference[name]]
+    assert not differing, differing
+
+
+def test_the_reference_printing_is_sympys_own(monkeypatch):
+    """The reference above really replaces the shortcuts (else the comparison is empty)."""
+    c, py = CPrinter("arm"), PythonPrinter()
+    expr = -x * y / (z + 1) + sp.sqrt(2) * x - 3
+    fast = (c.doprint_real(expr), py.doprint_real(expr))
+    _sympys_printing(monkeypatch)
+    assert CPrinter._print_Mul is C89CodePrinter._print_Mul and CPrinter("arm").doprint.__func__ is CodePrinter.doprint
+    assert (CPrinter("arm").doprint_real(expr), PythonPrinter().doprint_real(expr)) == fast
+
+
+PRINTED = [-x * y / (z + 1), x / (y * z), 3 * x / (2 * y), -x / y, -sp.Rational(1, 2) * x,
+           sp.Mul(z, sp.Pow(sp.Mul(x, y, evaluate=False), -1, evaluate=False), evaluate=False),
+           -sp.Mod(x, y), sp.Float(-2.5) * sp.Mod(x, y), sp.Function("f")(x) + y, sp.Catalan * x, y / (x + 1)**2, x**sp.Rational(-3, 2),
+           sp.Mul(-1, x + y, evaluate=False) * z, sp.Add(x, sp.Piecewise((y, x > 0), (z, True)), evaluate=False),
+           sp.Add(x, sp.Add(y, -z, evaluate=False), evaluate=False), sp.Mul(-1, sp.Mul(x, y, evaluate=False), evaluate=False),
+           sp.pi / 2, sp.pi * x, 1 / sp.sqrt(2), sp.E * x, sp.gamma(x) * y, sp.sqrt(x) / y,
+           sp.Min(x, y) * z - sp.Max(x, -y), -sp.sin(x)**2 / (1 + sp.cos(x)), -(x - y)**3 * z]
+
+
+@pytest.mark.parametrize("expr", PRINTED, ids=str)
+def test_crafted_expressions_print_as_sympy_prints_them(expr, monkeypatch):
+    """Products with denominators, signs and powers, a sum holding an unevaluated sum, the C
+    printer's named constants (pi / 2 is M_PI_2), an unsupported function and a constant
+    sympy declares (which sympy's doprint reports and declares, so the shortcut hands them to
+    sympy's): the same text."""
+    printers = lambda: [CPrinter("arm"), PythonPrinter(), PythonPrinter(safe_trig=True)]
+    fast = [(p.doprint_real(expr), p.doprint_real(-expr)) for p in printers()]
+    _sympys_printing(monkeypatch)
+    assert [(p.doprint_real(expr), p.doprint_real(-expr)) for p in printers()] == fast
