@@ -143,3 +143,62 @@ def test_crafted_expressions_print_as_sympy_prints_them(expr, monkeypatch):
     fast = [(p.doprint_real(expr), p.doprint_real(-expr)) for p in printers()]
     _sympys_printing(monkeypatch)
     assert [(p.doprint_real(expr), p.doprint_real(-expr)) for p in printers()] == fast
+
+
+def test_the_lowerings_unevaluated_constructions_are_what_evaluation_builds(monkeypatch):
+    """The lowering builds Min, Max and inequalities of expressions unevaluated
+    (program._as_built): on every one it builds for the paper arm with every controller and a
+    prismatic arm's model, sympy's evaluation (with neither shortcut installed) gives the same
+    expression, argument order included."""
+    import contextlib
+
+    from sympy.core.relational import _Inequality
+    from sympy.functions.elementary.miscellaneous import MinMaxBase
+    from talon_robotics.derive.codegen import program
+    bases = (MinMaxBase, _Inequality)
+    sympys = {base: base.__dict__["__new__"] for base in bases}
+    checked = dict.fromkeys(bases, 0)
+    as_built = program._as_built
+
+    def compared(base, shortcut):
+        def new(cls, *args, **options):
+            result = shortcut.__func__(cls, *args, **options)
+            installed = {b: b.__dict__["__new__"] for b in bases}
+            for b in bases:
+                b.__new__ = sympys[b]
+            try:
+                reference = sympys[base].__func__(cls, *args, **options)
+            finally:
+                for b in bases:
+                    b.__new__ = installed[b]
+            assert result == reference and getattr(result, "args", ()) == getattr(reference, "args", ()), result
+            checked[base] += 1
+            return result
+        return staticmethod(new)
+
+    @contextlib.contextmanager
+    def as_built_and_compared():
+        with as_built():
+            shortcuts = {base: base.__dict__["__new__"] for base in bases}
+            for base in bases:
+                base.__new__ = compared(base, shortcuts[base])
+            try:
+                yield
+            finally:
+                for base in bases:
+                    base.__new__ = shortcuts[base]
+    monkeypatch.setattr(program, "_as_built", as_built_and_compared)
+    pipeline.derive_all(load_robot(ROOT / "derive" / "input" / "robots" / "paper_arm.yaml"))
+    pipeline.derive_all(load_robot(ROOT / "tests" / "robots_prismatic" / "rpr_standard.yaml"), controllers=())
+    assert checked[MinMaxBase] > 10 and checked[_Inequality] > 200, checked
+    assert MinMaxBase.__dict__["__new__"] is sympys[MinMaxBase] and _Inequality.__dict__["__new__"] is sympys[_Inequality]
+
+
+def test_numbers_are_still_compared_while_the_lowering_builds():
+    """sympy's own code compares numbers through the inequality classes (Min and Max against
+    their identities, -1 > -oo): those are still decided while program._as_built is on."""
+    from talon_robotics.derive.codegen import program
+    with program._as_built():
+        assert (sp.Integer(-1) > -sp.oo) is sp.true and (sp.pi <= 3) is sp.false
+        assert sp.Ge(x, x) != sp.true and (x > y).args == (x, y)
+    assert sp.Ge(x, x) is sp.true

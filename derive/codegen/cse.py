@@ -74,7 +74,10 @@ def opt_cse(exprs: list) -> dict:
     for m in muls:
         c, nc = m.args_cnc(cset=False)
         if c:
-            c_mul = m.func(*c)
+            # a commutative product's c are its arguments (its coefficient is positive, else
+            # it was negated above), and the lowering's products are evaluated, so rebuilding
+            # it from them would give it back
+            c_mul = m if not nc and c == list(m.args) else m.func(*c)
             if nc:
                 opt_subs[m] = m.func(*nc) if c_mul == 1 else m.func(c_mul, m.func(*nc), evaluate=False)
             if len(c) > 1:

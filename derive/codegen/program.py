@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import sympy as sp
+from sympy.core.relational import _Inequality
 from sympy.functions.elementary.miscellaneous import MinMaxBase
 
 from ..mechanics.graph import Graph
@@ -116,7 +117,7 @@ def lower(spec: FunctionSpec, graph: Graph) -> Program:
     defs = _needed_definitions(graph, [e for out in spec.outputs for e in out.expressions])
     def_symbols = list(defs)
     exprs = [defs[s] for s in def_symbols] + [sp.sympify(e) for out in spec.outputs for e in out.expressions]
-    with _min_max_as_built():
+    with _as_built():
         replacements, reduced = cse(exprs, sp.numbered_symbols("_c", real=True))
         assignments = dict(replacements)
         assignments.update(zip(def_symbols, reduced[:len(def_symbols)]))
@@ -181,22 +182,37 @@ class _Renaming:
 
 
 @contextmanager
-def _min_max_as_built():
-    """Min and Max rebuilt (by the CSE, by the renaming) without sympy's evaluation.
+def _as_built():
+    """Min, Max and inequalities rebuilt (by the CSE, by the renaming, by the Piecewise's
+    canonical form of its conditions) without sympy's evaluation.
 
     Evaluating Min(a, b) asks the assumption system whether a >= b, a <= b or their
     factored difference decide it: 10-100 ms for arguments of a dozen operations, most of
-    a controller's lowering.  The laws built every Min and Max evaluated already, over the
-    graph's symbols; the lowering only names some of their subterms (the CSE) and renames
-    symbols, which hides information from the assumption system and cannot reveal a redundant
-    argument.  Unevaluated construction still merges equal arguments and orders them as
-    evaluation would, so the printed code is the same."""
-    built = MinMaxBase.__dict__["__new__"]
+    a controller's lowering; evaluating a >= b asks whether a - b is nonnegative, and keeps
+    a >= b when it cannot tell.  The laws built every Min, Max and inequality evaluated
+    already over the graph's symbols (the saturation's through its Piecewise), undecided;
+    the lowering only names some of their subterms (the CSE), renames symbols and divides an
+    inequality by a positive number (Piecewise), which hides information from the assumption
+    system and cannot decide what it could not.  Unevaluated construction still merges equal
+    arguments of Min and Max and orders them as evaluation would, and builds the inequality
+    that evaluation keeps, so the printed code is the same.  An inequality of two numbers is
+    still decided: sympy's own code compares numbers (-1 > -oo) through it.
+    tests/test_canonical.py compares every construction of two arms' lowering with sympy's
+    evaluation."""
+    built, inequality = MinMaxBase.__dict__["__new__"], _Inequality.__dict__["__new__"]
     MinMaxBase.__new__ = staticmethod(lambda cls, *args, **options: built.__func__(cls, *args, **{**options, "evaluate": False}))
+    _Inequality.__new__ = staticmethod(_symbolic_unevaluated(inequality.__func__))
     try:
         yield
     finally:
-        MinMaxBase.__new__ = built
+        MinMaxBase.__new__, _Inequality.__new__ = built, inequality
+
+
+def _symbolic_unevaluated(new):
+    def built(cls, lhs, rhs, **options):
+        numbers = getattr(lhs, "is_number", True) and getattr(rhs, "is_number", True)
+        return new(cls, lhs, rhs, **(options if numbers else {**options, "evaluate": False}))
+    return built
 
 
 def _check_inputs_cover(spec: FunctionSpec, temporaries, outputs) -> None:
@@ -308,7 +324,7 @@ def count_ops(exprs) -> Counter:
             if node.is_Add:
                 ops["add"] += len(node.args) - 1
             elif node.is_Mul:
-                factors = [a for a in node.args if a not in (-1, sp.S.NegativeOne)]
+                factors = [a for a in node.args if not (a.is_Number and a == -1)]
                 ops["mul"] += max(len(factors) - 1, 0)
             elif node.is_Pow:
                 _count_pow(node, ops)
