@@ -13,8 +13,10 @@ from __future__ import annotations
 from functools import lru_cache
 
 import sympy as sp
+from sympy.core.add import _addsort
 from sympy.core.exprtools import decompose_power
 from sympy.core.function import Function
+from sympy.core.parameters import global_parameters
 from sympy.core.sorting import default_sort_key
 from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.precedence import precedence as sympy_precedence
@@ -52,6 +54,20 @@ def could_extract_minus_sign(expr) -> bool:
     if monomials is None or monomials[0] == monomials[1]:
         return bool(expr.sort_key() < (-expr).sort_key())
     return bool(ordered[0].as_coeff_Mul()[0] < 0)
+
+
+def negated(expr):
+    """-expr.  A sum as Add.__neg__ builds it (its terms negated, through flatten) without
+    flatten's search for like terms, which negation cannot create: the negated terms sorted
+    as flatten sorts them (the number first, the rest by Basic.compare).  (An infinite
+    number term drops the terms it absorbs; the same ones, negated, remain.)"""
+    if not (expr.is_Add and expr.is_commutative and global_parameters.distribute) or any(
+            term is sp.S.ComplexInfinity for term in expr.args):
+        return -expr     # (flatten puts zoo, not a Number, first as it puts a number)
+    terms = [-term for term in expr.args]
+    rest = [term for term in terms if not term.is_Number]
+    _addsort(rest)
+    return sp.Add._from_args([term for term in terms if term.is_Number] + rest, is_commutative=True)
 
 
 @lru_cache(maxsize=1 << 16)

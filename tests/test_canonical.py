@@ -27,6 +27,7 @@ x, y, z = sp.symbols("x y z", real=True)
 d = sp.Dummy("d")
 A, B = sp.symbols("A B", commutative=False)
 n = sp.Symbol("n", negative=True)
+w = sp.Symbol("w")     # no assumptions: oo and zoo do not absorb it
 
 # sums and products that reach every branch: ties of negative and positive terms with
 # distinct monomials (the shortcut), with equal monomials (sqrt(2) x - x), as_ordered_terms's
@@ -38,10 +39,13 @@ CRAFTED = [x - y, y - x, -x + y + z - 2 * x * y, 1 - x, x - 1, -1 - x, 2 - 3 * x
            x**2 - x, x - x**2, sp.sin(x) - sp.cos(x), sp.cos(x) - sp.sin(x), -x * y + z * x - y * z + 1,
            A * B - B * A, -2 * x * y, 2 * x * y, -x * y, sp.oo * x, -sp.oo * x, sp.zoo * x,
            x * y - x * y**2 + x**2 * y - x**2, sp.exp(x) - sp.exp(y), -(x + y) * z, -sp.Rational(1, 3) * x,
-           n * x, n * sp.sin(x), n * sp.sin(x) - y + z, 1 + n]
+           n * x, n * sp.sin(x), n * sp.sin(x) - y + z, 1 + n, 3 - x - y, sp.Float(-1.5) + x * y - 2 * z,
+           w - sp.oo, sp.oo * x + w, w + sp.zoo, sp.Float(0.5) * x - x * y * sp.Rational(2, 3) - y]
 
 
 def _agrees(expr) -> bool:
+    negation = -expr
+    assert canonical.negated(expr) == negation and canonical.negated(expr).args == negation.args, expr
     if expr.is_Mul:
         assert canonical.mul_could_extract_minus_sign(expr) == expr.could_extract_minus_sign(), expr
     assert canonical.could_extract_minus_sign(expr) == expr.could_extract_minus_sign(), expr
@@ -69,10 +73,19 @@ def test_the_crafted_cases_reach_both_branches_of_a_tie():
 
 
 def test_every_sign_the_derivations_ask_is_sympys(monkeypatch):
-    """Graph.let and the CSE ask for the sign of every sum and product they name: on every
-    such call of a 3-joint arm with every controller, a prismatic arm and the paper's drone
-    arm (flight controller and coupled model too), the answer is sympy's."""
-    calls = []
+    """Graph.let and the CSE ask for the sign of every sum and product they name, and negate
+    those that extract one: on every such call of a 3-joint arm with every controller, a
+    prismatic arm and the paper's drone arm (flight controller and coupled model too), the
+    answer and the negation are sympy's."""
+    calls, negations = [], []
+
+    def negated(expr):
+        negation = canonical.negated(expr)
+        assert negation == -expr and negation.args == (-expr).args, expr
+        negations.append(expr.is_Add)
+        return negation
+    monkeypatch.setattr(graph, "negated", negated)
+    monkeypatch.setattr(cse, "negated", negated)
 
     def both(expr):
         answer = canonical.could_extract_minus_sign(expr)
@@ -85,6 +98,7 @@ def test_every_sign_the_derivations_ask_is_sympys(monkeypatch):
     pipeline.derive_all(load_robot(ROOT / "tests" / "robots_prismatic" / "stanford_modified.yaml"), controllers=())
     pipeline.run(load_robot(ROOT / "derive" / "input" / "robots" / "paper_drone_arm.yaml"), controllers=())
     assert len(calls) > 3000 and sum(calls) > 500, (len(calls), sum(calls))
+    assert sum(negations) > 500, (len(negations), sum(negations))
 
 
 def _sympys_printing(monkeypatch):

@@ -29,7 +29,7 @@ from sympy.core.containers import OrderedSet
 from sympy.simplify.cse_main import Unevaluated, match_common_args
 from sympy.utilities.iterables import iterable, topological_sort
 
-from ..canonical import could_extract_minus_sign
+from ..canonical import could_extract_minus_sign, negated
 
 
 def cse(exprs: list, symbols) -> tuple[list, list]:
@@ -55,11 +55,11 @@ def opt_cse(exprs: list) -> dict:
         for arg in expr.args:
             find_opts(arg)
         if could_extract_minus_sign(expr):
-            negated = sp.Add(*(-term for term in expr.args)) if expr.is_Add else -expr
-            if not negated.is_Atom:
-                opt_subs[expr] = Unevaluated(sp.Mul, (sp.S.NegativeOne, negated))
-                seen.add(negated)
-                expr = negated
+            negation = negated(expr)    # sympy's Add(*(-term for term in expr.args)) for a sum
+            if not negation.is_Atom:
+                opt_subs[expr] = Unevaluated(sp.Mul, (sp.S.NegativeOne, negation))
+                seen.add(negation)
+                expr = negation
         if expr.is_Mul or expr.is_Add:
             (collapsible if len(expr.args) == 1 else muls if expr.is_Mul else adds).add(expr)
         elif expr.is_Pow and expr.exp.could_extract_minus_sign():

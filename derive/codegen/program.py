@@ -72,13 +72,19 @@ class FunctionSpec:
             fail("the name is not an identifier")
         for kind, args in (("input", self.inputs), ("output", self.outputs)):
             names = [a.name for a in args]
-            for duplicate in sorted({n for n in names if names.count(n) > 1}):
+            for duplicate in _repeated(names):
                 fail(f"two {kind}s are named {duplicate!r}")
             for arg in args:
                 _check_argument(arg, kind, fail)
         symbols = [s for a in self.inputs for s in a.symbols]
-        for duplicate in sorted({s.name for s in symbols if symbols.count(s) > 1}):
+        for duplicate in sorted({s.name for s in _repeated(symbols, sort=False)}):
             fail(f"input symbol {duplicate} appears twice")
+
+
+def _repeated(items, sort: bool = True) -> list:
+    """The items that occur more than once (sorted, unless sort is False)."""
+    repeated = [item for item, count in Counter(items).items() if count > 1]
+    return sorted(repeated) if sort else repeated
 
 
 def _check_argument(arg: Argument, kind: str, fail) -> None:
@@ -87,7 +93,7 @@ def _check_argument(arg: Argument, kind: str, fail) -> None:
         fail(f"{where}: the name is not an identifier")
     if arg.fields:
         names = [f.name for f in arg.fields]
-        for duplicate in sorted({n for n in names if names.count(n) > 1}):
+        for duplicate in _repeated(names):
             fail(f"{where}: two fields are named {duplicate!r}")
         for f in arg.fields:
             _check_argument(f, f"{kind} {arg.name!r} field", fail)

@@ -13,7 +13,7 @@ import math
 
 import sympy as sp
 
-from ..canonical import could_extract_minus_sign
+from ..canonical import could_extract_minus_sign, negated
 
 
 class Graph:
@@ -36,7 +36,7 @@ class Graph:
         if known is not None:
             return known
         if could_extract_minus_sign(expr):
-            return -self.let(-expr)
+            return -self.let(negated(expr))
         symbol = sp.Symbol(f"{self.prefix}{len(self.definitions)}", real=True)
         self.definitions[symbol] = expr
         self._by_expression[expr] = symbol
