@@ -1,7 +1,8 @@
 """sympy's canonical choices, computed as sympy computes them but without its detours.
 
-Which sign of a sum is named (``could_extract_minus_sign``), in which order a sum's terms
-are printed (``ordered_terms``), and how tightly a product binds (``precedence``): sympy
+Which sign of a sum is named (``could_extract_minus_sign``, ``negated``), in which order a
+sum's terms are printed (``ordered_terms``), in which order the CSE walks arguments
+(``ordered``), and how tightly a product binds (``precedence``): sympy
 decides each by building the negation of the expression or by converting numbers through
 evalf, which costs more than the decision.  These functions give sympy's answers (sympy
 1.14) from what the expression already holds; tests/test_canonical.py compares each with
@@ -13,9 +14,10 @@ from __future__ import annotations
 from functools import lru_cache
 
 import sympy as sp
+from mpmath.libmp import mpf_sign
 from sympy.core.add import _addsort
 from sympy.core.exprtools import decompose_power
-from sympy.core.function import Function
+from sympy.core.function import Derivative, Function
 from sympy.core.parameters import global_parameters
 from sympy.core.sorting import default_sort_key
 from sympy.printing.precedence import PRECEDENCE
@@ -28,7 +30,17 @@ def mul_could_extract_minus_sign(product) -> bool:
     coefficient: it would have evaluated to NaN), and when c is not a Number both branches
     are False, so the negation need not be built."""
     c = product.args[0]
-    return bool(c.is_Number and c.is_extended_negative)
+    return c.is_Number and _negative(c)
+
+
+def _negative(number) -> bool:
+    """number.is_extended_negative (a sympy Number) without the assumption system, which a
+    new coefficient would otherwise ask: a Rational's numerator, a Float's sign."""
+    if number.is_Rational:
+        return number.p < 0
+    if number.is_Float:
+        return mpf_sign(number._mpf_) < 0
+    return bool(number.is_extended_negative)
 
 
 def could_extract_minus_sign(expr) -> bool:
@@ -46,6 +58,7 @@ def could_extract_minus_sign(expr) -> bool:
     if not expr.is_Add:
         return expr.could_extract_minus_sign()
     negative = sum(1 for term in expr.args if (mul_could_extract_minus_sign(term) if term.is_Mul
+                                                 else _negative(term) if term.is_Number
                                                  else term.could_extract_minus_sign()))
     positive = len(expr.args) - negative
     if positive != negative:
@@ -148,3 +161,33 @@ def _number_first_special_case(expr):
                 and add_args[0].is_positive and mul_args[0].is_negative):
             return tuple(add_args)
     return None
+
+
+def ordered(args) -> list:
+    """list(sp.ordered(args)) for expressions: by node count, ties by default_sort_key, ties
+    of both in the given order, each key computed only where the one before ties (as sympy
+    does; the sort keys are the costly part).  The node counts are memoised per node: sympy
+    counts every argument's whole tree again each time its parent is ordered."""
+    if len(args) < 2 or any(isinstance(a, Derivative) or not isinstance(a, sp.Basic) for a in args):
+        return list(sp.ordered(args))
+    by_size: dict = {}
+    for a in args:
+        by_size.setdefault(node_count(a), []).append(a)
+    result = []
+    for size in sorted(by_size):
+        group = by_size[size]
+        if len(group) > 1:
+            by_key: dict = {}
+            for a in group:
+                by_key.setdefault(default_sort_key(a), []).append(a)
+            group = [a for key in sorted(by_key) for a in by_key[key]]
+        result += group
+    return result
+
+
+@lru_cache(maxsize=1 << 17)
+def node_count(expr) -> float:
+    """sympy's _node_count: 1 per node, 0.5 per Float."""
+    if expr.is_Float:
+        return 0.5
+    return 1 + sum(node_count(a) for a in expr.args)

@@ -72,12 +72,23 @@ def test_the_crafted_cases_reach_both_branches_of_a_tie():
     assert {canonical.could_extract_minus_sign(e) for e in shortcut} == {True, False}
 
 
-def test_every_sign_the_derivations_ask_is_sympys(monkeypatch):
+def test_every_sign_negation_and_order_the_derivations_ask_is_sympys(monkeypatch):
     """Graph.let and the CSE ask for the sign of every sum and product they name, and negate
-    those that extract one: on every such call of a 3-joint arm with every controller, a
-    prismatic arm and the paper's drone arm (flight controller and coupled model too), the
-    answer and the negation are sympy's."""
-    calls, negations = [], []
+    those that extract one; the CSE and the lowering order arguments as sp.ordered does: on
+    every such call of a 3-joint arm with every controller, a prismatic arm and the paper's
+    drone arm (flight controller and coupled model too), the answer, the negation and the
+    order are sympy's."""
+    from talon_robotics.derive.codegen import program
+    calls, negations, orders = [], [], []
+
+    def ordered(args):
+        result = canonical.ordered(args)
+        assert result == list(sp.ordered(args)), args
+        orders.append(len({canonical.node_count(a) for a in args}) < len(args))
+        return result
+    monkeypatch.setattr(cse, "ordered", ordered)
+    monkeypatch.setattr(program, "ordered", ordered)
+    program.symbols_in.cache_clear()
 
     def negated(expr):
         negation = canonical.negated(expr)
@@ -99,6 +110,17 @@ def test_every_sign_the_derivations_ask_is_sympys(monkeypatch):
     pipeline.run(load_robot(ROOT / "derive" / "input" / "robots" / "paper_drone_arm.yaml"), controllers=())
     assert len(calls) > 3000 and sum(calls) > 500, (len(calls), sum(calls))
     assert sum(negations) > 500, (len(negations), sum(negations))
+    assert len(orders) > 1000 and sum(orders) > 300, (len(orders), sum(orders))   # ties of size too
+
+
+ORDERED = [[x * y, x + 1, sp.Float(0.5) * x, sp.Rational(1, 2) * x, x], [y * z, x * z, x * y, 2 * x, -x],
+           [sp.sin(x), sp.cos(x), x**2, x * y, sp.Float(1.5)], [x + y, y + z, x + z, d, sp.exp(x)]]
+
+
+@pytest.mark.parametrize("args", ORDERED, ids=str)
+def test_crafted_orders_are_sympys(args):
+    for shuffled in (args, args[::-1], args[1:] + args[:1]):
+        assert canonical.ordered(shuffled) == list(sp.ordered(shuffled))
 
 
 def _sympys_printing(monkeypatch):
@@ -216,3 +238,10 @@ def test_numbers_are_still_compared_while_the_lowering_builds():
         assert (sp.Integer(-1) > -sp.oo) is sp.true and (sp.pi <= 3) is sp.false
         assert sp.Ge(x, x) != sp.true and (x > y).args == (x, y)
     assert sp.Ge(x, x) is sp.true
+
+
+@pytest.mark.parametrize("number", [sp.Float(-0.0), sp.Float(0.0), sp.Float(-2.5), sp.Float(3), sp.Float(-1e-300),
+                                    sp.Rational(-1, 3), sp.Integer(0), sp.Integer(-7), sp.S.Infinity,
+                                    sp.S.NegativeInfinity, sp.S.NaN, sp.Float("-inf")], ids=repr)
+def test_a_numbers_sign_is_sympys(number):
+    assert canonical._negative(number) == bool(number.is_extended_negative)

@@ -29,7 +29,7 @@ from sympy.core.containers import OrderedSet
 from sympy.simplify.cse_main import Unevaluated, match_common_args
 from sympy.utilities.iterables import iterable, topological_sort
 
-from ..canonical import could_extract_minus_sign, negated
+from ..canonical import could_extract_minus_sign, negated, ordered
 
 
 def cse(exprs: list, symbols) -> tuple[list, list]:
@@ -152,12 +152,12 @@ def tree_cse(exprs: list, symbols, opt_subs: dict) -> tuple[list, list]:
 
 
 def _ordered(args: list) -> list:
-    """list(sp.ordered(args)), without sort keys when every argument is a number or a plain
-    symbol."""
+    """list(sp.ordered(args)): without sort keys when every argument is a number or a plain
+    symbol, else with canonical.ordered's memoised node counts."""
     numbers = [a for a in args if a.is_Number]
     if len(numbers) + sum(type(a) is sp.Symbol for a in args) == len(args):
         return sorted(numbers) + sorted((a for a in args if not a.is_Number), key=lambda s: s.name)
-    return list(sp.ordered(args))
+    return ordered(args)
 
 
 def _rebuilt(expr, new_args: list):

@@ -18,6 +18,7 @@ import sympy as sp
 from sympy.core.relational import _Inequality
 from sympy.functions.elementary.miscellaneous import MinMaxBase
 
+from ..canonical import ordered
 from ..mechanics.graph import Graph
 from .cse import cse, in_flatten_order
 
@@ -266,7 +267,7 @@ def symbols_in(expr) -> tuple:
     if all(type(arg) is sp.Symbol for arg in bearing):
         # sp.ordered puts symbols (one node each, one class) in the order of their names
         return tuple(sorted(bearing, key=lambda symbol: symbol.name))
-    return tuple(s for arg in sp.ordered(bearing) for s in symbols_in(arg))
+    return tuple(s for arg in ordered(bearing) for s in symbols_in(arg))
 
 
 def _topological(assignments: dict, roots) -> list:
