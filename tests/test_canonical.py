@@ -166,7 +166,10 @@ PRINTED = [-x * y / (z + 1), x / (y * z), 3 * x / (2 * y), -x / y, -sp.Rational(
            sp.Mul(-1, x + y, evaluate=False) * z, sp.Add(x, sp.Piecewise((y, x > 0), (z, True)), evaluate=False),
            sp.Add(x, sp.Add(y, -z, evaluate=False), evaluate=False), sp.Mul(-1, sp.Mul(x, y, evaluate=False), evaluate=False),
            sp.pi / 2, sp.pi * x, 1 / sp.sqrt(2), sp.E * x, sp.gamma(x) * y, sp.sqrt(x) / y,
-           sp.Min(x, y) * z - sp.Max(x, -y), -sp.sin(x)**2 / (1 + sp.cos(x)), -(x - y)**3 * z]
+           sp.Min(x, y) * z - sp.Max(x, -y), -sp.sin(x)**2 / (1 + sp.cos(x)), -(x - y)**3 * z,
+           -2 * x, -sp.Float(0.5) * sp.sin(x), -3 * x**2, -sp.Rational(1, 2) * 2**sp.Rational(1, 3) * x,
+           -2 * sp.Piecewise((x, y > 0), (z, True)), -sp.Float(2.5) * y * x * z, 4 * z * y * x,
+           sp.Mul(-4, sp.Pow(2, sp.Rational(-1, 2), evaluate=False), evaluate=False)]
 
 
 @pytest.mark.parametrize("expr", PRINTED, ids=str)

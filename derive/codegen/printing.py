@@ -58,9 +58,9 @@ def _mul_parts(expr) -> tuple:
     c, e = expr.as_coeff_Mul()
     sign = ""
     if c < 0:
-        expr, sign = _keep_coeff(-c, e), "-"
+        expr, sign = _kept_coefficient(-c, e), "-"
     numerator, denominator, pow_paren = [], [], []
-    for item in expr.as_ordered_factors():
+    for item in _ordered_factors(expr):
         if item.is_commutative and item.is_Pow and item.exp.is_Rational and item.exp.is_negative:
             if item.exp != -1:
                 denominator.append(sp.Pow(item.base, -item.exp, evaluate=False))
@@ -72,6 +72,23 @@ def _mul_parts(expr) -> tuple:
             numerator.append(item)
     parenthesised = tuple(denominator.index(item.base) for item in pow_paren if item.base in denominator)
     return sign, tuple(numerator or [sp.S.One]), tuple(denominator), parenthesised
+
+
+def _kept_coefficient(c, e):
+    """sympy's _keep_coeff(c, e) for a positive number c: c*e without Mul's evaluation where
+    it could only put c first (e a symbol, a function, a power of a non-number)."""
+    if c is not sp.S.One and e.is_commutative and (e.is_Symbol or e.is_Function or e.is_Pow and not e.base.is_number):
+        return sp.Mul._from_args((c, e), is_commutative=True)
+    return _keep_coeff(c, e)
+
+
+def _ordered_factors(expr) -> list:
+    """expr.as_ordered_factors(): by sort key, which puts the number first and plain symbols
+    by name, so that a product of those needs no sort keys."""
+    if expr.is_Mul and expr.is_commutative and all(type(a) is sp.Symbol or a.is_Number for a in expr.args):
+        numbers = [a for a in expr.args if a.is_Number]
+        return numbers + sorted((a for a in expr.args if not a.is_Number), key=lambda symbol: symbol.name)
+    return expr.as_ordered_factors()
 
 
 # sympy's weight for a unary minus: between a product's and a power's
