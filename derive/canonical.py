@@ -18,6 +18,7 @@ from mpmath.libmp import mpf_sign
 from sympy.core.add import _addsort
 from sympy.core.exprtools import decompose_power
 from sympy.core.function import Derivative, Function
+from sympy.core.mul import _mulsort
 from sympy.core.parameters import global_parameters
 from sympy.core.sorting import default_sort_key
 from sympy.printing.precedence import PRECEDENCE
@@ -191,3 +192,133 @@ def node_count(expr) -> float:
     if expr.is_Float:
         return 0.5
     return 1 + sum(node_count(a) for a in expr.args)
+
+
+# ---- sums and products of numbers and symbols ----------------------------------------------
+#
+# The derivations' 3-vector algebra multiplies and adds the graph's symbols and the robot's
+# numbers, tens of thousands of times: a * b and a + b through Mul.flatten and Add.flatten
+# (their caches, the assumption system, the search for powers and like terms) cost most of
+# the model's derivation.  Where the operands are numbers, plain symbols and products of
+# those, with no symbol repeated (no power) and no term repeated (no like terms), flatten
+# only multiplies or adds the numbers and sorts the rest: times, plus and minus do that and
+# hand every other case to sympy.
+
+def times(a, b):
+    """a * b: Mul(a, b) as sympy evaluates it (a Python int operand is an Integer to it)."""
+    factors = _plain_factors(*_sympified(a, b))
+    if factors is None:
+        return a * b
+    numbers, symbols = factors
+    if len(set(symbols)) != len(symbols):
+        return a * b
+    coefficient = sp.S.One
+    for number in numbers:          # as flatten multiplies them
+        coefficient = coefficient * number
+    if not (coefficient.is_Rational or coefficient.is_Float):
+        return a * b
+    if coefficient.is_zero:         # 0 * x is 0 unless x may be infinite
+        return sp.S.Zero if all(s.is_finite is not False for s in symbols) else a * b
+    if not symbols:
+        return coefficient
+    _mulsort(symbols)
+    args = symbols if coefficient is sp.S.One else [coefficient, *symbols]
+    return sp.Mul._from_args(args, is_commutative=True) if len(args) > 1 else args[0]
+
+
+def plus(a, b):
+    """a + b: Add(a, b) as sympy evaluates it."""
+    return _sum(a, b, lambda: a + b)
+
+
+def minus(a, b):
+    """a - b: Add(a, -b) as sympy evaluates it."""
+    return _sum(a, _negative_of(b), lambda: a - b)
+
+
+def _sum(a, b, sympys):
+    terms = _plain_terms(*_sympified(a, b))
+    if terms is None:
+        return sympys()
+    numbers, rest = terms
+    parts = [term.as_coeff_Mul()[1] for term in rest]
+    if len(set(parts)) != len(parts):
+        return sympys()
+    coefficient = sp.S.Zero
+    for number in numbers:          # as flatten adds them
+        coefficient = coefficient + number
+    if not (coefficient.is_Rational or coefficient.is_Float):
+        return sympys()
+    _addsort(rest)
+    args = rest if coefficient is sp.S.Zero else [coefficient, *rest]
+    if not args:
+        return sp.S.Zero
+    return sp.Add._from_args(args, is_commutative=True) if len(args) > 1 else args[0]
+
+
+def _sympified(a, b) -> tuple:
+    """A Python int beside a sympy operand as the Integer sympy's operators make of it."""
+    if type(a) is int and isinstance(b, sp.Basic):
+        return sp.Integer(a), b
+    if type(b) is int and isinstance(a, sp.Basic):
+        return a, sp.Integer(b)
+    return a, b
+
+
+def _is_plain_symbol(x) -> bool:
+    return type(x) is sp.Symbol and x.is_commutative
+
+
+def _is_plain_product(x) -> bool:
+    return x.is_Mul and x.is_commutative and all(_is_plain_symbol(f) or f.is_Number for f in x.args)
+
+
+def _plain_factors(a, b):
+    """(numbers, symbols) of a * b in the order Mul.flatten meets them (the operands, then the
+    factors of those that are products), or None where flatten could do more than multiply
+    the numbers and sort the symbols."""
+    if not (global_parameters.evaluate and isinstance(a, sp.Basic) and isinstance(b, sp.Basic)):
+        return None
+    numbers, symbols, products = [], [], []
+    for x in (a, b):
+        if x.is_Number:
+            numbers.append(x)
+        elif _is_plain_symbol(x):
+            symbols.append(x)
+        elif _is_plain_product(x):
+            products.append(x)
+        else:
+            return None
+    for product in products:
+        for f in product.args:
+            (numbers if f.is_Number else symbols).append(f)
+    return numbers, symbols
+
+
+def _plain_terms(a, b):
+    """(numbers, other terms) of a + b in the order Add.flatten meets them (the operands, then
+    the terms of those that are sums), or None where a term is not a number, a plain symbol
+    or a plain product."""
+    if not (global_parameters.evaluate and isinstance(a, sp.Basic) and isinstance(b, sp.Basic)):
+        return None
+    seq = [a, b]
+    numbers, rest = [], []
+    for x in seq:                   # flatten appends a sum's terms to what it walks
+        if x.is_Add and x.is_commutative:
+            seq.extend(x.args)
+        elif x.is_Number:
+            numbers.append(x)
+        elif _is_plain_symbol(x) or _is_plain_product(x):
+            rest.append(x)
+        else:
+            return None
+    return numbers, rest
+
+
+def _negative_of(b):
+    """-b as sympy builds it (Mul(-1, b) for a symbol)."""
+    if type(b) is int:
+        return -b
+    if _is_plain_symbol(b):
+        return sp.Mul._from_args((sp.S.NegativeOne, b), is_commutative=True)
+    return negated(b) if isinstance(b, sp.Basic) else -b

@@ -74,12 +74,26 @@ def test_the_crafted_cases_reach_both_branches_of_a_tie():
 
 def test_every_sign_negation_and_order_the_derivations_ask_is_sympys(monkeypatch):
     """Graph.let and the CSE ask for the sign of every sum and product they name, and negate
-    those that extract one; the CSE and the lowering order arguments as sp.ordered does: on
-    every such call of a 3-joint arm with every controller, a prismatic arm and the paper's
-    drone arm (flight controller and coupled model too), the answer, the negation and the
-    order are sympy's."""
+    those that extract one; the CSE and the lowering order arguments as sp.ordered does; the
+    3-vector algebra multiplies, adds and subtracts: on every such call of a 3-joint arm with
+    every controller, a prismatic arm and the paper's drone arm (flight controller and
+    coupled model too), the answer, the negation, the order and the result are sympy's."""
     from talon_robotics.derive.codegen import program
-    calls, negations, orders = [], [], []
+    from talon_robotics.derive.mechanics import spatial
+    calls, negations, orders, arithmetic = [], [], [], []
+
+    def compared(fast, operator):
+        def both(a, b):
+            result, expected = fast(a, b), operator(a, b)
+            assert result == expected and type(result) is type(expected), (a, b)
+            assert getattr(result, "args", ()) == getattr(expected, "args", ()), (a, b)
+            arithmetic.append(fast.__name__)
+            return result
+        return both
+    for module in (graph, spatial):
+        monkeypatch.setattr(module, "times", compared(canonical.times, lambda a, b: a * b))
+        monkeypatch.setattr(module, "plus", compared(canonical.plus, lambda a, b: a + b))
+        monkeypatch.setattr(module, "minus", compared(canonical.minus, lambda a, b: a - b))
 
     def ordered(args):
         result = canonical.ordered(args)
@@ -111,6 +125,7 @@ def test_every_sign_negation_and_order_the_derivations_ask_is_sympys(monkeypatch
     assert len(calls) > 3000 and sum(calls) > 500, (len(calls), sum(calls))
     assert sum(negations) > 500, (len(negations), sum(negations))
     assert len(orders) > 1000 and sum(orders) > 300, (len(orders), sum(orders))   # ties of size too
+    assert min(arithmetic.count(name) for name in ("times", "plus", "minus")) > 1000, len(arithmetic)
 
 
 ORDERED = [[x * y, x + 1, sp.Float(0.5) * x, sp.Rational(1, 2) * x, x], [y * z, x * z, x * y, 2 * x, -x],
@@ -248,3 +263,23 @@ def test_numbers_are_still_compared_while_the_lowering_builds():
                                     sp.S.NegativeInfinity, sp.S.NaN, sp.Float("-inf")], ids=repr)
 def test_a_numbers_sign_is_sympys(number):
     assert canonical._negative(number) == bool(number.is_extended_negative)
+
+
+F = sp.Float(0.1, 17)
+ARITHMETIC = [(x, y), (y, x), (2, x), (0, x), (x, 0), (1, x), (x, 1), (0, 0), (3, 4), (0, sp.Symbol("i", infinite=True)),
+              (sp.Integer(0), -x), (-1, x), (sp.Integer(2), x), (x, sp.Rational(3, 7)), (-x, y), (-x, -y), (F, -x),
+              (F * x, y), (x, x), (-x, x), (2 * x, 3 * y * z), (x + y, z), (x + y, -x), (sp.Float(1.0), x), (0, x + y),
+              (x + y, 0), (2, 2 * x), (F * x + y, F * x), (F, sp.Float(0.2, 17) * x), (F + x, sp.Float(0.2, 17) + y),
+              (x * y, -x * y), (x * y, 2 * y * x), (sp.sin(x), y), (x**2, x), (A, B), (w, x)]
+
+
+@pytest.mark.parametrize("a, b", ARITHMETIC, ids=str)
+def test_crafted_products_sums_and_differences_are_sympys(a, b):
+    for fast, operator in ((canonical.times, lambda a, b: a * b), (canonical.plus, lambda a, b: a + b),
+                           (canonical.minus, lambda a, b: a - b)):
+        for left, right in ((a, b), (b, a)):
+            result, expected = fast(left, right), operator(left, right)
+            assert result == expected and type(result) is type(expected), (fast, left, right)
+            assert getattr(result, "args", ()) == getattr(expected, "args", ()), (fast, left, right)
+            if getattr(expected, "is_Float", False):
+                assert result._prec == expected._prec

@@ -13,7 +13,7 @@ import math
 
 import sympy as sp
 
-from ..canonical import could_extract_minus_sign, negated
+from ..canonical import could_extract_minus_sign, minus, negated, plus, times
 
 
 class Graph:
@@ -68,24 +68,30 @@ def _is_trivial(expr: sp.Expr) -> bool:
 
 # ---- 3-vector algebra on lists of sympy expressions -------------------------------------
 
+# (times, plus and minus are a * b, a + b and a - b, faster on numbers and symbols)
+
 def cross(a, b):
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    return [minus(times(a[1], b[2]), times(a[2], b[1])), minus(times(a[2], b[0]), times(a[0], b[2])),
+            minus(times(a[0], b[1]), times(a[1], b[0]))]
 
 
 def dot(a, b):
-    return sum((x * y for x, y in zip(a, b)), sp.Integer(0))
+    total = sp.S.Zero
+    for x, y in zip(a, b):
+        total = plus(total, times(x, y))
+    return total
 
 
 def add(a, b):
-    return [x + y for x, y in zip(a, b)]
+    return [plus(x, y) for x, y in zip(a, b)]
 
 
 def sub(a, b):
-    return [x - y for x, y in zip(a, b)]
+    return [minus(x, y) for x, y in zip(a, b)]
 
 
 def scale(k, a):
-    return [k * x for x in a]
+    return [times(k, x) for x in a]
 
 
 def matvec(m, v):
@@ -110,7 +116,7 @@ def skew(v):
 
 
 def matadd(a, b):
-    return [[a[i][j] + b[i][j] for j in range(3)] for i in range(3)]
+    return [[plus(a[i][j], b[i][j]) for j in range(3)] for i in range(3)]
 
 
 # ---- parameters as sympy values -----------------------------------------------------------

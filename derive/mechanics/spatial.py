@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from ..canonical import minus, plus, times
 from .chain import Transform
 from .graph import (
     Graph,
@@ -31,11 +32,11 @@ class Inertia:
 
 
 def rotz(c, s, v):
-    return [c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]]
+    return [minus(times(c, v[0]), times(s, v[1])), plus(times(s, v[0]), times(c, v[1])), v[2]]
 
 
 def rotz_T(c, s, v):
-    return [c * v[0] + s * v[1], c * v[1] - s * v[0], v[2]]
+    return [plus(times(c, v[0]), times(s, v[1])), minus(times(c, v[1]), times(s, v[0])), v[2]]
 
 
 def rotz_matrix(c, s, A):
