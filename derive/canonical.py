@@ -217,7 +217,7 @@ def times(a, b):
         coefficient = coefficient * number
     if not (coefficient.is_Rational or coefficient.is_Float):
         return a * b
-    if coefficient.is_zero:         # 0 * x is 0 unless x may be infinite
+    if coefficient is sp.S.Zero or coefficient.is_Float and not coefficient:   # 0 * x is 0 unless x may be infinite
         return sp.S.Zero if all(s.is_finite is not False for s in symbols) else a * b
     if not symbols:
         return coefficient
