@@ -72,12 +72,16 @@ def opt_cse(exprs: list) -> dict:
         opt_subs[e] = opt_subs.get(e.args[0], e.args[0])
     commutative_muls = OrderedSet()
     for m in muls:
+        if m.is_commutative:
+            # args_cnc's commutative part is all its arguments (a negative coefficient, which
+            # it would split off, was negated above; -1 it keeps), and the lowering's products
+            # are evaluated, so rebuilding the product from them would give it back
+            if len(m.args) > 1:
+                commutative_muls.add(m)
+            continue
         c, nc = m.args_cnc(cset=False)
         if c:
-            # a commutative product's c are its arguments (its coefficient is positive, else
-            # it was negated above), and the lowering's products are evaluated, so rebuilding
-            # it from them would give it back
-            c_mul = m if not nc and c == list(m.args) else m.func(*c)
+            c_mul = m.func(*c)
             if nc:
                 opt_subs[m] = m.func(*nc) if c_mul == 1 else m.func(c_mul, m.func(*nc), evaluate=False)
             if len(c) > 1:
