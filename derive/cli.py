@@ -67,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
         out_dir = (args.out if len(paths) == 1 else args.out / robot.name) if args.out \
             else Path("generated") / robot.name
         try:
-            derive_one(path, robot, out_dir, say, warn, controllers)
+            derive_one(path, robot, out_dir, say, warn, controllers, list_ops=not args.quiet)
         except (LawError, RobotFileError) as error:   # rotors too weak, a joint moving nothing; nothing written
             print(f"derive: error: {error}", file=sys.stderr)
             return 2
@@ -110,7 +110,8 @@ def selected_controllers(text: str | None) -> list[str] | None:
     return [e.name for e in registry.laws() if e.name in names]
 
 
-def derive_one(path: Path, robot, out_dir: Path, say, warn=lambda line: None, controllers=None) -> None:
+def derive_one(path: Path, robot, out_dir: Path, say, warn=lambda line: None, controllers=None,
+               list_ops: bool = True) -> None:
     say(f"derive: {robot.name} ({robot.dof} joints, {robot.convention}) from {path}")
     for line in robot.notes:
         say(f"  {line}")
@@ -122,7 +123,7 @@ def derive_one(path: Path, robot, out_dir: Path, say, warn=lambda line: None, co
     write_files(result.files, out_dir)
     listed = [("", p) for p in result.programs + result.control_programs + result.flight_programs]
     listed += [("aerial ", p) for p in result.aerial_programs]     # the coupled model's, by name
-    for module, program in listed:
+    for module, program in listed if list_ops else ():     # counting costs a walk of every program
         ops = program.ops
         say(f"  {module + program.spec.name:<24} {ops['total']:>6} ops  ({ops['mul']} mul, {ops['add']} add, "
             f"{ops['div']} div, {ops['trig']} trig, {ops['sqrt'] + ops['other']} other)")

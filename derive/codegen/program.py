@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from collections import Counter
 from contextlib import contextmanager
-from dataclasses import dataclass, field
-from functools import lru_cache
+from dataclasses import dataclass
+from functools import cached_property, lru_cache
 
 import sympy as sp
 from sympy.core.relational import _Inequality
@@ -111,7 +111,11 @@ class Program:
     spec: FunctionSpec
     temporaries: list[tuple[sp.Symbol, sp.Expr]]
     outputs: list[list[sp.Expr]]                 # one flat list per output argument
-    ops: Counter = field(default_factory=Counter)
+
+    @cached_property
+    def ops(self) -> Counter:
+        """Operation counts (count_ops), counted when first asked for: derive -q never asks."""
+        return count_ops(self.expressions())
 
     def expressions(self) -> list[sp.Expr]:
         """Every expression the program evaluates: temporaries, then outputs."""
@@ -148,9 +152,7 @@ def lower(spec: FunctionSpec, graph: Graph) -> Program:
     for out in spec.outputs:
         outputs.append(flat_outputs[start:start + out.size])
         start += out.size
-    program = Program(spec, temporaries, outputs)
-    program.ops = count_ops(program.expressions())
-    return program
+    return Program(spec, temporaries, outputs)
 
 
 class _Renaming:
