@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .program import Program
+from .program import Program, free_symbols
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ def wrap(text: str, width: int = 88) -> list[str]:
 
 
 def free_names(program: Program) -> set[str]:
-    return {s.name for expr in program.expressions() for s in expr.free_symbols}
+    return {s.name for expr in program.expressions() for s in free_symbols(expr)}
 
 
 def uses(programs, kind) -> bool:

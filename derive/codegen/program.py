@@ -170,7 +170,7 @@ class _Renaming:
         self.rename, self.aliased, self.memo = rename, aliased, {}
 
     def __call__(self, expr):
-        if self.aliased and not self.aliased.isdisjoint(expr.free_symbols):
+        if self.aliased and not self.aliased.isdisjoint(free_symbols(expr)):
             return expr.xreplace(self.rename)
         return self._walk(expr)
 
@@ -229,7 +229,7 @@ def _check_inputs_cover(spec: FunctionSpec, temporaries, outputs) -> None:
     known = {s for a in spec.inputs for s in a.symbols} | {t for t, _ in temporaries}
 
     def unknown(expr):   # the first in a deterministic order, for the message
-        return next((s for s in symbols_in(expr) if s not in known), None) if expr.free_symbols - known else None
+        return next((s for s in symbols_in(expr) if s not in known), None) if free_symbols(expr) - known else None
     start = 0
     for arg in spec.outputs:
         for expr in outputs[start:start + arg.size]:
@@ -248,11 +248,18 @@ def _needed_definitions(graph: Graph, roots) -> dict:
     needed, stack = set(), [sp.sympify(r) for r in roots]
     while stack:
         expr = stack.pop()
-        for atom in expr.free_symbols:     # a set: the order of the walk does not matter
+        for atom in free_symbols(expr):     # a set: the order of the walk does not matter
             if atom in graph.definitions and atom not in needed:
                 needed.add(atom)
                 stack.append(graph.definitions[atom])
     return {s: e for s, e in graph.definitions.items() if s in needed}
+
+
+@lru_cache(maxsize=1 << 17)
+def free_symbols(expr) -> frozenset:
+    """expr.free_symbols, memoised: sympy walks the whole tree at every call, and the graph's
+    definitions are asked once for every function that needs them."""
+    return frozenset(expr.free_symbols)
 
 
 @lru_cache(maxsize=1 << 17)
@@ -306,13 +313,13 @@ def _trig_of_inputs_first(ordered: list, inputs: set) -> list:
     another order than before: the same value to rounding, not always to the bit."""
     input_only, hoisted = set(inputs), set()
     for sym, expr in ordered:
-        if sp.sympify(expr).free_symbols <= input_only:
+        if free_symbols(sp.sympify(expr)) <= input_only:
             input_only.add(sym)
             if isinstance(expr, (sp.sin, sp.cos)):
                 hoisted.add(sym)
     for sym, expr in reversed(ordered):  # what they read comes before them: input-only too
         if sym in hoisted:
-            hoisted |= sp.sympify(expr).free_symbols - inputs
+            hoisted |= free_symbols(sp.sympify(expr)) - inputs
     return ([(s, e) for s, e in ordered if s in hoisted]
             + [(s, e) for s, e in ordered if s not in hoisted])
 

@@ -7,7 +7,7 @@ from sympy.logic.boolalg import Boolean
 
 from ..module import Module, describe, free_names, uses, wrap
 from ..printing import integer_temporaries, is_integer_valued
-from ..program import Program, symbols_in
+from ..program import Program, free_symbols, symbols_in
 from . import elementary
 from .printer import CPrinter
 
@@ -114,7 +114,7 @@ def _body(unpack, temporaries, program: Program, assignments) -> list[str]:
     def load_for(expr):
         # in the expression's deterministic symbol order, but only walked when one of its
         # symbols still waits for its load (most have none: the plain inputs come first)
-        if loads and any(n.name in loads for n in expr.free_symbols):
+        if loads and any(n.name in loads for n in free_symbols(expr)):
             load(n.name for n in symbols_in(expr))
 
     def write(a):
@@ -127,7 +127,7 @@ def _body(unpack, temporaries, program: Program, assignments) -> list[str]:
     ready = [[] for _ in range(len(temporaries) + 1)]     # in-place writes after temporary k - 1
     for a in assignments:
         if a["in_place"]:
-            deps = [position[n.name] for n in sp.sympify(a["expr"]).free_symbols if n.name in position]
+            deps = [position[n.name] for n in free_symbols(sp.sympify(a["expr"])) if n.name in position]
             ready[max(deps, default=-1) + 1].append(a)
     for a in ready[0]:
         write(a)
