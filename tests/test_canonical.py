@@ -283,3 +283,17 @@ def test_crafted_products_sums_and_differences_are_sympys(a, b):
             assert getattr(result, "args", ()) == getattr(expected, "args", ()), (fast, left, right)
             if getattr(expected, "is_Float", False):
                 assert result._prec == expected._prec
+
+
+def test_the_memoised_free_symbols_are_sympys():
+    """program.free_symbols builds a node's set from its arguments' where the node's class
+    keeps Basic's definition: on every node of the paper arm's model and controllers (and on
+    a Piecewise, booleans and Min, which have their own), it is sympy's."""
+    from talon_robotics.derive.codegen import program
+    derived = pipeline.derive_all(load_robot(ROOT / "derive" / "input" / "robots" / "paper_arm.yaml"))
+    nodes = {node for p in derived.programs + derived.control_programs for expr in p.expressions()
+             for node in sp.preorder_traversal(expr)}
+    nodes |= {sp.Piecewise((x, y > 0), (z, True)), sp.And(x > 0, y < z), sp.Min(x, y), sp.Lambda(x, x + y)}
+    assert len(nodes) > 1000
+    wrong = [node for node in nodes if program.free_symbols(node) != node.free_symbols]
+    assert not wrong, wrong[:3]

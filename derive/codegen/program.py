@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections import Counter
 from contextlib import contextmanager
 from dataclasses import dataclass
-from functools import cached_property, lru_cache
+from functools import cache, cached_property, lru_cache
 
 import sympy as sp
 from sympy.core.relational import _Inequality
@@ -257,9 +257,18 @@ def _needed_definitions(graph: Graph, roots) -> dict:
 
 @lru_cache(maxsize=1 << 17)
 def free_symbols(expr) -> frozenset:
-    """expr.free_symbols, memoised: sympy walks the whole tree at every call, and the graph's
-    definitions are asked once for every function that needs them."""
+    """expr.free_symbols, memoised per node: sympy walks the whole tree at every call, and
+    the graph's definitions are asked once for every function that needs them.  A node whose
+    class keeps Basic's definition (the union of its arguments') is the union of its
+    arguments' memoised sets; any other (a symbol, a class of its own) is asked."""
+    if expr.args and _basic_free_symbols(type(expr)):
+        return frozenset().union(*(free_symbols(a) for a in expr.args))
     return frozenset(expr.free_symbols)
+
+
+@cache
+def _basic_free_symbols(cls) -> bool:
+    return next(k for k in cls.__mro__ if "free_symbols" in k.__dict__) is sp.Basic
 
 
 @lru_cache(maxsize=1 << 17)
