@@ -28,8 +28,8 @@ def to_casadi(expr, env: dict):
         return env[expr.name]
     if expr.is_Number:
         return float(expr)
-    if expr in (sp.true, sp.false):
-        return 1.0 if expr == sp.true else 0.0
+    if expr is sp.true or expr is sp.false:
+        return 1.0 if expr is sp.true else 0.0
     if isinstance(expr, sp.Piecewise):
         *cases, (last, _) = expr.args
         result = to_casadi(last, env)
@@ -37,6 +37,11 @@ def to_casadi(expr, env: dict):
             result = ca.if_else(to_casadi(condition, env), to_casadi(value, env), result)
         return result
     args = [to_casadi(a, env) for a in expr.args]
+    if expr.is_Add or expr.is_Mul:     # most nodes, so tested first: a left fold
+        total = args[0]
+        for a in args[1:]:
+            total = total + a if expr.is_Add else total * a
+        return total
     if type(expr).__name__ == "IsFinite":     # x == x rules out NaN, |x| < inf rules out inf
         return ca.logic_and(args[0] == args[0], ca.fabs(args[0]) < float("inf"))
     for kind, combine in _NARY.items():
@@ -48,16 +53,6 @@ def to_casadi(expr, env: dict):
     for kind, compare in _RELATIONAL.items():
         if isinstance(expr, kind):
             return compare(*args)
-    if expr.is_Add:
-        total = args[0]
-        for a in args[1:]:
-            total = total + a
-        return total
-    if expr.is_Mul:
-        product = args[0]
-        for a in args[1:]:
-            product = product * a
-        return product
     if expr.is_Pow:
         base, exponent = args
         if expr.exp == -1:
