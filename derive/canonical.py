@@ -1,13 +1,15 @@
-"""sympy's canonical choices, computed as sympy computes them but without its detours.
+"""sympy's answers, computed as sympy computes them but without its detours.
 
-Which sign of a sum is named (``could_extract_minus_sign``, ``negated``), in which order a
-sum's terms are printed (``ordered_terms``), in which order the CSE walks arguments
-(``ordered``), and how tightly a product binds (``precedence``): sympy
-decides each by building the negation of the expression or by converting numbers through
-evalf, which costs more than the decision.  These functions give sympy's answers (sympy
-1.14) from what the expression already holds; tests/test_canonical.py compares each with
-sympy's on every expression of several arms' code, and the generated files are
-byte-identical with them and without them.
+The sign a sum is named with (``could_extract_minus_sign``, ``negated``), the order of a
+sum's terms in print (``ordered_terms``), the order the CSE walks arguments in
+(``ordered``), how tightly a product binds (``precedence``), and a * b, a + b, a - b of
+numbers and symbols (``times``, ``plus``, ``minus``): sympy gets each by building negations
+and sort keys, converting numbers through evalf, or through flatten's general machinery and
+the assumption system, which cost more than the answer.  These functions give sympy's
+answers (sympy 1.14) from what the expressions already hold and hand every case they do not
+cover to sympy; tests/test_canonical.py compares each with sympy's on every call that
+several arms' derivations make, and the generated files are byte-identical with them and
+without them.
 """
 from __future__ import annotations
 

@@ -1,6 +1,8 @@
 """The whole pipeline for one robot: Robot -> Chain -> specs -> Programs -> files."""
 from __future__ import annotations
 
+import functools
+import gc
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -59,6 +61,25 @@ class Derived:
     base_parameters: BaseParameters | None = None           # the regressor's (docs/identification.md)
 
 
+def without_cycle_collection(function):
+    """Run function with Python's cyclic garbage collector paused (as it was, after).
+
+    A derivation builds millions of short-lived sympy objects and almost no reference cycles
+    (reference counting frees them), yet the collector's passes over the growing heap took a
+    tenth of a 7-joint arm's derive; paused, the Panda's peak memory is the same (274 against
+    272 MB).  Process-wide while it runs, like any gc.disable()."""
+    @functools.wraps(function)
+    def paused(*args, **kwargs):
+        enabled = gc.isenabled()
+        gc.disable()
+        try:
+            return function(*args, **kwargs)
+        finally:
+            if enabled:
+                gc.enable()
+    return paused
+
+
 def _lower_all(specs, graph, progress, timings) -> list[Program]:
     programs = []
     for spec in specs:
@@ -115,6 +136,7 @@ def derive_model(robot: Robot, progress: Progress = lambda message: None) -> tup
     return derived.programs, derived.timings
 
 
+@without_cycle_collection
 def derive_aerial(robot: Robot, progress: Progress = lambda message: None,
                   timings: dict | None = None) -> list[Program]:
     """The coupled platform + arm model's programs (a robot with a platform), on a graph of
@@ -141,6 +163,7 @@ def torque_limits(robot: Robot) -> list[float]:
     return [j.limits.torque if math.isfinite(j.limits.torque) else UNLIMITED_TORQUE for j in robot.joints]
 
 
+@without_cycle_collection
 def derive_all(robot: Robot, progress: Progress = lambda message: None,
                controllers: Sequence[str] | None = None) -> Derived:
     """Model and controller programs, derived on one graph so they share intermediates.
@@ -183,6 +206,7 @@ def derive_all(robot: Robot, progress: Progress = lambda message: None,
     return derived
 
 
+@without_cycle_collection
 def run(robot: Robot, progress: Progress = lambda message: None,
         controllers: Sequence[str] | None = None) -> Result:
     """controllers: law names to generate (None: every registered law)."""

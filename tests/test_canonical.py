@@ -297,3 +297,4 @@ def test_the_memoised_free_symbols_are_sympys():
     assert len(nodes) > 1000
     wrong = [node for node in nodes if program.free_symbols(node) != node.free_symbols]
     assert not wrong, wrong[:3]
+
