@@ -207,7 +207,8 @@ def _as_built():
     that evaluation keeps, so the printed code is the same.  An inequality of two numbers is
     still decided: sympy's own code compares numbers (-1 > -oo) through it.
     tests/test_canonical.py compares every construction of two arms' lowering with sympy's
-    evaluation."""
+    evaluation.  The classes are patched process-wide while a lowering runs: sympy used from
+    another thread meanwhile would build its Min, Max and inequalities unevaluated too."""
     built, inequality = MinMaxBase.__dict__["__new__"], _Inequality.__dict__["__new__"]
     MinMaxBase.__new__ = staticmethod(lambda cls, *args, **options: built.__func__(cls, *args, **{**options, "evaluate": False}))
     _Inequality.__new__ = staticmethod(_symbolic_unevaluated(inequality.__func__))
