@@ -6,6 +6,7 @@ written only when everything rendered, each through a temporary file and an atom
 """
 from __future__ import annotations
 
+import functools
 import os
 import tempfile
 from importlib import metadata, resources
@@ -27,7 +28,9 @@ def templates_dir() -> Path:
     return Path(str(resources.files(__package__.rsplit(".", 1)[0] + ".templates")))
 
 
+@functools.cache
 def environment() -> jinja2.Environment:
+    """One per process: it keeps the templates it compiled (about 30 ms each)."""
     return jinja2.Environment(loader=jinja2.FileSystemLoader(str(templates_dir())),
                               undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
                               trim_blocks=True, lstrip_blocks=True, autoescape=False)
