@@ -1,11 +1,12 @@
 """The lowering's one common-subexpression elimination: sympy's ``cse(exprs, symbols,
 order="canonical")`` with no optimizations, the same result to the argument, cheaper.
 
-sympy's cse is ``opt_cse`` then ``tree_cse``, which finds the repeated subexpressions and rebuilds every expression with them named, walking the
-arguments of each sum and product in ``sp.ordered`` order so that the names do not depend on
-hashes.  ``opt_cse`` is sympy 1.14's for expressions (no matrices), but for its test
-whether a sum or product could extract a minus sign (:func:`derive.canonical.could_extract_minus_sign`,
-the same answer without building the expression's negation and both sort keys).
+sympy's cse is ``opt_cse`` then ``tree_cse``, which finds the repeated subexpressions and
+rebuilds every expression with them named, walking the arguments of each sum and product in
+``sp.ordered`` order so that the names do not depend on hashes.  ``opt_cse`` is sympy 1.14's
+for expressions (no matrices), but for its test whether a sum or product could extract a
+minus sign and the negation it then builds (``derive.canonical``: the same answers without
+building both sort keys and without flatten's search for like terms).
 ``tree_cse`` is rewritten here (sympy 1.14's, without its matrix and RootOf cases,
 which derived code never holds) with two shortcuts that do not change its result:
 
