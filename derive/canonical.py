@@ -20,7 +20,6 @@ from mpmath.libmp import mpf_sign
 from sympy.core.add import _addsort
 from sympy.core.exprtools import decompose_power
 from sympy.core.function import Derivative, Function
-from sympy.core.mul import _mulsort
 from sympy.core.parameters import global_parameters
 from sympy.core.sorting import default_sort_key
 from sympy.printing.precedence import PRECEDENCE
@@ -80,10 +79,15 @@ def negated(expr):
     if not (expr.is_Add and expr.is_commutative and global_parameters.distribute) or any(
             term is sp.S.ComplexInfinity for term in expr.args):
         return -expr     # (flatten puts zoo, not a Number, first as it puts a number)
-    terms = [-term for term in expr.args]
-    rest = [term for term in terms if not term.is_Number]
+    return sp.Add._from_args(in_flatten_order([-term for term in expr.args]), is_commutative=True)
+
+
+def in_flatten_order(args: list) -> list:
+    """The arguments of a sum or product (at most one number) in the order sympy's flatten
+    leaves them: the number first, the others by Basic.compare (Add's and Mul's sort)."""
+    rest = [a for a in args if not a.is_Number]
     _addsort(rest)
-    return sp.Add._from_args([term for term in terms if term.is_Number] + rest, is_commutative=True)
+    return [a for a in args if a.is_Number] + rest
 
 
 @lru_cache(maxsize=1 << 16)
@@ -173,6 +177,9 @@ def ordered(args) -> list:
     counts every argument's whole tree again each time its parent is ordered."""
     if len(args) < 2 or any(isinstance(a, Derivative) or not isinstance(a, sp.Basic) for a in args):
         return list(sp.ordered(args))
+    plain = number_then_symbols(args)
+    if plain is not None:
+        return plain
     by_size: dict = {}
     for a in args:
         by_size.setdefault(node_count(a), []).append(a)
@@ -186,6 +193,17 @@ def ordered(args) -> list:
             group = [a for key in sorted(by_key) for a in by_key[key]]
         result += group
     return result
+
+
+def number_then_symbols(args) -> list | None:
+    """Arguments that are at most one number and otherwise plain symbols, in the order of both
+    sp.ordered and their sort keys, without computing either: the number first (a Float has
+    half a node; a number's class sorts before a symbol's), then the symbols by name (a plain
+    symbol's key); None for any other arguments."""
+    numbers = [a for a in args if a.is_Number]
+    if len(numbers) > 1 or len(numbers) + sum(type(a) is sp.Symbol for a in args) != len(args):
+        return None
+    return numbers + sorted((a for a in args if not a.is_Number), key=lambda symbol: symbol.name)
 
 
 @lru_cache(maxsize=1 << 17)
@@ -221,11 +239,7 @@ def times(a, b):
         return a * b
     if coefficient is sp.S.Zero or coefficient.is_Float and not coefficient:   # 0 * x is 0 unless x may be infinite
         return sp.S.Zero if all(s.is_finite is not False for s in symbols) else a * b
-    if not symbols:
-        return coefficient
-    _mulsort(symbols)
-    args = symbols if coefficient is sp.S.One else [coefficient, *symbols]
-    return sp.Mul._from_args(args, is_commutative=True) if len(args) > 1 else args[0]
+    return _flattened(sp.Mul, coefficient, symbols)
 
 
 def plus(a, b):
@@ -251,11 +265,16 @@ def _sum(a, b, sympys):
         coefficient = coefficient + number
     if not (coefficient.is_Rational or coefficient.is_Float):
         return sympys()
-    _addsort(rest)
-    args = rest if coefficient is sp.S.Zero else [coefficient, *rest]
+    return _flattened(sp.Add, coefficient, rest)
+
+
+def _flattened(kind, coefficient, rest: list):
+    """kind(coefficient, *rest) as flatten leaves it when it only sorts: the coefficient first
+    unless it is the identity, the rest sorted; one argument is itself, none the identity."""
+    args = in_flatten_order(rest if coefficient is kind.identity else [coefficient, *rest])
     if not args:
-        return sp.S.Zero
-    return sp.Add._from_args(args, is_commutative=True) if len(args) > 1 else args[0]
+        return kind.identity
+    return kind._from_args(args, is_commutative=True) if len(args) > 1 else args[0]
 
 
 def _sympified(a, b) -> tuple:

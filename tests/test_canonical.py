@@ -129,13 +129,17 @@ def test_every_sign_negation_and_order_the_derivations_ask_is_sympys(monkeypatch
 
 
 ORDERED = [[x * y, x + 1, sp.Float(0.5) * x, sp.Rational(1, 2) * x, x], [y * z, x * z, x * y, 2 * x, -x],
-           [sp.sin(x), sp.cos(x), x**2, x * y, sp.Float(1.5)], [x + y, y + z, x + z, d, sp.exp(x)]]
+           [sp.sin(x), sp.cos(x), x**2, x * y, sp.Float(1.5)], [x + y, y + z, x + z, d, sp.exp(x)],
+           [y, sp.Float(2.5), x], [z, sp.Integer(-3), y, x], [sp.Integer(-3), sp.Float(2.0), x],
+           [z, sp.Symbol("y", positive=True), y]]
 
 
 @pytest.mark.parametrize("args", ORDERED, ids=str)
 def test_crafted_orders_are_sympys(args):
     for shuffled in (args, args[::-1], args[1:] + args[:1]):
         assert canonical.ordered(shuffled) == list(sp.ordered(shuffled))
+        plain = canonical.number_then_symbols(shuffled)
+        assert plain is None or plain == sorted(shuffled, key=sp.default_sort_key)
 
 
 def _sympys_printing(monkeypatch):

@@ -10,9 +10,9 @@ building both sort keys and without flatten's search for like terms).
 ``tree_cse`` is rewritten here (sympy 1.14's, without its matrix and RootOf cases,
 which derived code never holds) with two shortcuts that do not change its result:
 
-* arguments that are all numbers and plain symbols are ordered as ``sp.ordered`` orders
-  them (one node each, so by sort key: the numbers by value, then the symbols by name)
-  without computing sort keys;
+* arguments are ordered as ``sp.ordered`` orders them by ``derive.canonical.ordered``
+  (without sort keys when they are a number and plain symbols, with memoised node counts
+  otherwise);
 * a sum or product whose arguments only had subexpressions replaced by fresh symbols is
   rebuilt from its new arguments in flatten's canonical order (the numbers multiplied into
   one coefficient first, the rest by ``Basic.compare``) instead of through sympy's evaluation:
@@ -25,12 +25,11 @@ this with sympy's cse on every function of an arm with every controller.
 from __future__ import annotations
 
 import sympy as sp
-from sympy.core.add import _addsort as _args_sort
 from sympy.core.containers import OrderedSet
 from sympy.simplify.cse_main import Unevaluated, match_common_args
 from sympy.utilities.iterables import iterable, topological_sort
 
-from ..canonical import could_extract_minus_sign, negated, ordered
+from ..canonical import could_extract_minus_sign, in_flatten_order, negated, ordered
 
 
 def cse(exprs: list, symbols) -> tuple[list, list]:
@@ -133,9 +132,9 @@ def tree_cse(exprs: list, symbols, opt_subs: dict) -> tuple[list, list]:
         expr = opt_subs.get(expr, expr)
         if isinstance(expr, sp.Mul):
             c, nc = expr.args_cnc()
-            args = nc if c == [1] else _ordered(c) + nc
+            args = nc if c == [1] else ordered(c) + nc
         elif isinstance(expr, sp.Add):
-            args = _ordered(list(expr.args))
+            args = ordered(list(expr.args))
         else:
             args = expr.args
         new_args = [rebuild(arg) for arg in args]
@@ -154,15 +153,6 @@ def tree_cse(exprs: list, symbols, opt_subs: dict) -> tuple[list, list]:
         return new_expr
 
     return replacements, [rebuild(e) if isinstance(e, sp.Basic) else e for e in exprs]
-
-
-def _ordered(args: list) -> list:
-    """list(sp.ordered(args)): without sort keys when every argument is a number or a plain
-    symbol, else with canonical.ordered's memoised node counts."""
-    numbers = [a for a in args if a.is_Number]
-    if len(numbers) + sum(type(a) is sp.Symbol for a in args) == len(args):
-        return sorted(numbers) + sorted((a for a in args if not a.is_Number), key=lambda s: s.name)
-    return ordered(args)
 
 
 def _rebuilt(expr, new_args: list):
@@ -184,14 +174,6 @@ def _rebuilt(expr, new_args: list):
                 head = [] if coefficient is sp.S.One else [coefficient]
                 return sp.Mul._from_args(in_flatten_order(head + rest), is_commutative=True)
     return expr.func(*new_args)
-
-
-def in_flatten_order(args: list) -> list:
-    """The arguments of a sum or product (at most one number) in the order sympy's flatten
-    leaves them: the number first, the others by Basic.compare."""
-    rest = [a for a in args if not a.is_Number]
-    _args_sort(rest)
-    return [a for a in args if a.is_Number] + rest
 
 
 def _distinct(items) -> bool:

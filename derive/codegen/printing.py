@@ -12,7 +12,7 @@ from sympy.core.mul import _keep_coeff
 from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.precedence import precedence as sympy_precedence
 
-from ..canonical import ordered_terms, precedence
+from ..canonical import number_then_symbols, ordered_terms, precedence
 
 
 def float_literal(x) -> str:
@@ -83,12 +83,10 @@ def _kept_coefficient(c, e):
 
 
 def _ordered_factors(expr) -> list:
-    """expr.as_ordered_factors(): by sort key, which puts the number first and plain symbols
-    by name, so that a product of those needs no sort keys."""
-    if expr.is_Mul and expr.is_commutative and all(type(a) is sp.Symbol or a.is_Number for a in expr.args):
-        numbers = [a for a in expr.args if a.is_Number]
-        return numbers + sorted((a for a in expr.args if not a.is_Number), key=lambda symbol: symbol.name)
-    return expr.as_ordered_factors()
+    """expr.as_ordered_factors() (by sort key), without sort keys for a product of a number
+    and plain symbols."""
+    plain = number_then_symbols(expr.args) if expr.is_Mul and expr.is_commutative else None
+    return plain if plain is not None else expr.as_ordered_factors()
 
 
 # sympy's weight for a unary minus: between a product's and a power's

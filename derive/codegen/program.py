@@ -18,9 +18,9 @@ import sympy as sp
 from sympy.core.relational import _Inequality
 from sympy.functions.elementary.miscellaneous import MinMaxBase
 
-from ..canonical import ordered
+from ..canonical import in_flatten_order, ordered
 from ..mechanics.graph import Graph
-from .cse import cse, in_flatten_order
+from .cse import cse
 
 
 @dataclass(frozen=True)
@@ -73,19 +73,18 @@ class FunctionSpec:
             fail("the name is not an identifier")
         for kind, args in (("input", self.inputs), ("output", self.outputs)):
             names = [a.name for a in args]
-            for duplicate in _repeated(names):
+            for duplicate in sorted(_repeated(names)):
                 fail(f"two {kind}s are named {duplicate!r}")
             for arg in args:
                 _check_argument(arg, kind, fail)
         symbols = [s for a in self.inputs for s in a.symbols]
-        for duplicate in sorted({s.name for s in _repeated(symbols, sort=False)}):
+        for duplicate in sorted({s.name for s in _repeated(symbols)}):
             fail(f"input symbol {duplicate} appears twice")
 
 
-def _repeated(items, sort: bool = True) -> list:
-    """The items that occur more than once (sorted, unless sort is False)."""
-    repeated = [item for item, count in Counter(items).items() if count > 1]
-    return sorted(repeated) if sort else repeated
+def _repeated(items) -> list:
+    """The items that occur more than once."""
+    return [item for item, count in Counter(items).items() if count > 1]
 
 
 def _check_argument(arg: Argument, kind: str, fail) -> None:
@@ -94,7 +93,7 @@ def _check_argument(arg: Argument, kind: str, fail) -> None:
         fail(f"{where}: the name is not an identifier")
     if arg.fields:
         names = [f.name for f in arg.fields]
-        for duplicate in _repeated(names):
+        for duplicate in sorted(_repeated(names)):
             fail(f"{where}: two fields are named {duplicate!r}")
         for f in arg.fields:
             _check_argument(f, f"{kind} {arg.name!r} field", fail)
@@ -283,9 +282,6 @@ def symbols_in(expr) -> tuple:
     bearing = [arg for arg in expr.args if symbols_in(arg)]
     if len(bearing) <= 1:        # the symbol-free arguments' places change nothing
         return symbols_in(bearing[0]) if bearing else ()
-    if all(type(arg) is sp.Symbol for arg in bearing):
-        # sp.ordered puts symbols (one node each, one class) in the order of their names
-        return tuple(sorted(bearing, key=lambda symbol: symbol.name))
     return tuple(s for arg in ordered(bearing) for s in symbols_in(arg))
 
 
