@@ -106,7 +106,9 @@ class BranchPrinting:
     Integers: ``int_symbols`` are the function's integer symbols.  In the integer context
     (an integer-valued expression, see :func:`doprint_integer`) literals print as integers;
     in the real context an integer symbol is converted explicitly (``cast_to_real``), and a
-    comparison of two integer-valued sides is printed in integers."""
+    comparison of two integer-valued sides is printed in integers.
+
+    Sums, products and doprint itself are sympy's, with their fixed costs cut (below)."""
     int_symbols: set = frozenset()
     integer_context = False
 
