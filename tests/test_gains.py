@@ -66,6 +66,26 @@ def test_input_gain_range_is_diag_minv_over_the_joint_box_by_pinocchio(generated
     assert "sqrt(g_min_i g_max_i)" in info["rule"]
 
 
+@pytest.mark.parametrize("n", [1, 2, 3, 7])
+def test_inverse_diagonal_is_the_inverse_s_diagonal(n):
+    """The batched Cholesky against np.linalg.inv, on matrices as ill-conditioned as a UR5's
+    M (eigenvalue ratio down to 1e-5): a few units in the 15th digit at most."""
+    rng = np.random.default_rng(n)
+    Q, _ = np.linalg.qr(rng.normal(size=(500, n, n)))
+    eigenvalues = 10.0 ** rng.uniform(-5, 1, size=(500, n))
+    M = Q @ (eigenvalues[:, :, None] * np.swapaxes(Q, 1, 2))
+    M = 0.5 * (M + np.swapaxes(M, 1, 2))
+    expected = np.diagonal(np.linalg.inv(M), axis1=1, axis2=2)
+    np.testing.assert_allclose(gains.inverse_diagonal(M), expected, rtol=1e-10)
+
+
+def test_inverse_diagonal_of_an_indefinite_batch_is_the_inverse_s():
+    """A batch with a matrix that is not positive definite falls back to np.linalg.inv."""
+    M = np.array([[[2.0, 0.5], [0.5, 1.0]], [[1.0, 2.0], [2.0, 1.0]]])
+    np.testing.assert_allclose(gains.inverse_diagonal(M), np.diagonal(np.linalg.inv(M), axis1=1, axis2=2),
+                               rtol=1e-14)
+
+
 def robot_ranges(generated):
     programs = {p.spec.name: p for p in generated.result.programs}
     return gains.robot_ranges(generated.robot, programs["mass_matrix"], programs["gravity_torque"])

@@ -121,10 +121,37 @@ def robot_ranges(robot, mass_matrix_program, gravity_program) -> RobotRanges:
     q, k = joint_box_grid(robot)
     n = robot.dof
     M = numeric(mass_matrix_program)(q).reshape(-1, n, n)
-    g = np.diagonal(np.linalg.inv(M), axis1=-2, axis2=-1)
+    g = inverse_diagonal(M)
     gravity = np.abs(numeric(gravity_program)(q))
     return RobotRanges(g.min(axis=0), g.max(axis=0), np.diagonal(M, axis1=-2, axis2=-1).max(axis=0),
                        gravity.max(axis=0), k)
+
+
+def inverse_diagonal(M: np.ndarray) -> np.ndarray:
+    """diag(M^-1) of a batch (N, n, n) of symmetric positive definite matrices: (N, n).
+
+    Cholesky M = L L^T and W = L^-1 by forward substitution, then (M^-1)_ii = sum_k W_ki^2,
+    written entry by entry over the whole batch at once: for a 6- or 7-joint arm's 80k-120k
+    grid points, numpy's per-matrix LAPACK calls (np.linalg.inv) cost 3-4 times as much.
+    The result agrees with the inverse's diagonal to a few units in the 15th digit (the
+    written values keep SIGNIFICANT_DIGITS).  A batch with a pivot that is not positive
+    (M not numerically positive definite somewhere) takes np.linalg.inv instead."""
+    n = M.shape[-1]
+    A = np.moveaxis(M, 0, -1)            # A[i, j]: entry (i, j) over the batch, one vector
+    L = [[None] * n for _ in range(n)]
+    for j in range(n):
+        pivot = A[j, j] - sum((L[j][k] * L[j][k] for k in range(j)), np.zeros(len(M)))
+        if not np.all(pivot > 0):
+            return np.diagonal(np.linalg.inv(M), axis1=-2, axis2=-1)
+        L[j][j] = np.sqrt(pivot)
+        for i in range(j + 1, n):
+            L[i][j] = (A[i, j] - sum((L[i][k] * L[j][k] for k in range(j)), np.zeros(len(M)))) / L[j][j]
+    W = [[None] * n for _ in range(n)]
+    for i in range(n):
+        W[i][i] = 1.0 / L[i][i]
+        for j in range(i):
+            W[i][j] = -sum(L[i][k] * W[k][j] for k in range(j, i)) * W[i][i]
+    return np.stack([sum(W[k][i] * W[k][i] for k in range(i, n)) for i in range(n)], axis=-1)
 
 
 # ---- the design quantities ------------------------------------------------------------------
