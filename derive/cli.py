@@ -132,5 +132,18 @@ def derive_one(path: Path, robot, out_dir: Path, say, warn=lambda line: None, co
     say(f"  derived in {result.seconds['total']:.2f} s; wrote {len(result.files)} files to {out_dir}")
 
 
+def command() -> None:
+    """The `derive` command (console script and ``python -m``): main(), then the process ends
+    without tearing its heap down.  A derivation leaves millions of sympy objects in sympy's
+    and derive's caches; freeing them one by one at interpreter exit took about 1 s of a
+    6-joint arm's 6 s.  Every file written is closed by then (write_files), and the streams
+    are flushed here; nothing of derive runs at exit.  main() itself returns normally (the
+    tests and other Python callers call it in-process)."""
+    code = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    command()
