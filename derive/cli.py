@@ -16,7 +16,7 @@ from .control import registry
 from .control.law import LawError
 from .input.robot import EMBEDDED_ROBOTS, RobotFileError, load_robot
 from .input.urdf import load_urdf
-from .pipeline import run
+from .pipeline import can_fork, run
 
 
 def parser() -> argparse.ArgumentParser:
@@ -45,9 +45,29 @@ def parser() -> argparse.ArgumentParser:
                            "under the arm: the aerial model too, its input a body wrench")
     urdf.add_argument("--inertia-check", choices=("error", "warn"), default="error",
                       help="non-physical inertias: reject (default) or warn and keep")
+    p.add_argument("-j", "--jobs", type=_jobs, default=default_jobs(), metavar="N",
+                   help="processes per robot: 2 derives the model's functions in a second process "
+                        "while the controllers are derived (Linux); 1 keeps to one "
+                        f"(default: {default_jobs()} on this machine; the files are the same)")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     p.add_argument("--version", action="version", version=f"derive {__version__}")
     return p
+
+
+def default_jobs() -> int:
+    """2 where a second CPU is this process's to use and run() can fork, else 1."""
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return 2 if cpus >= 2 and can_fork() else 1
+
+
+def _jobs(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number of processes, at least 1, got {text!r}")
+    return value
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -67,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
         out_dir = (args.out if len(paths) == 1 else args.out / robot.name) if args.out \
             else Path("generated") / robot.name
         try:
-            derive_one(path, robot, out_dir, say, warn, controllers, list_ops=not args.quiet)
+            derive_one(path, robot, out_dir, say, warn, controllers, list_ops=not args.quiet, jobs=args.jobs)
         except (LawError, RobotFileError) as error:   # rotors too weak, a joint moving nothing; nothing written
             print(f"derive: error: {error}", file=sys.stderr)
             return 2
@@ -111,21 +131,18 @@ def selected_controllers(text: str | None) -> list[str] | None:
 
 
 def derive_one(path: Path, robot, out_dir: Path, say, warn=lambda line: None, controllers=None,
-               list_ops: bool = True) -> None:
+               list_ops: bool = True, jobs: int = 1) -> None:
     say(f"derive: {robot.name} ({robot.dof} joints, {robot.convention}) from {path}")
     for line in robot.notes:
         say(f"  {line}")
     for line in robot.warnings:
         warn(line)
-    result = run(robot, progress=lambda message: say(f"  ... {message}"), controllers=controllers)
+    result = run(robot, progress=lambda message: say(f"  ... {message}"), controllers=controllers, jobs=jobs)
     for line in result.warnings:
         warn(line)
     write_files(result.files, out_dir)
-    listed = [("", p) for p in result.programs + result.control_programs + result.flight_programs]
-    listed += [("aerial ", p) for p in result.aerial_programs]     # the coupled model's, by name
-    for module, program in listed if list_ops else ():     # counting costs a walk of every program
-        ops = program.ops
-        say(f"  {module + program.spec.name:<24} {ops['total']:>6} ops  ({ops['mul']} mul, {ops['add']} add, "
+    for name, ops in result.operation_counts() if list_ops else ():   # counting walks every program
+        say(f"  {name:<24} {ops['total']:>6} ops  ({ops['mul']} mul, {ops['add']} add, "
             f"{ops['div']} div, {ops['trig']} trig, {ops['sqrt'] + ops['other']} other)")
     if "gains" in result.seconds:
         say(f"  default gains from the robot in {result.seconds['gains']:.2f} s")

@@ -4,7 +4,10 @@ from __future__ import annotations
 import functools
 import gc
 import math
+import multiprocessing
+import sys
 import time
+import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -45,6 +48,17 @@ class Result:
     warnings: list[str] = field(default_factory=list)       # one line each, without "derive: "
     flight_programs: list[Program] = field(default_factory=list)   # robots with a platform
     aerial_programs: list[Program] = field(default_factory=list)   # the coupled model (a platform)
+    # run(jobs=2): the (name, operation counts) of the programs derived in the worker process
+    model_counts: list | None = None
+    aerial_counts: list | None = None
+
+    def operation_counts(self) -> list[tuple[str, dict]]:
+        """(name, count_ops counts) of every program: the model's, the controllers', the flight
+        controller's, then the coupled model's as "aerial <name>"."""
+        model = self.model_counts if self.model_counts is not None else _operation_counts(self.programs)
+        aerial = self.aerial_counts if self.aerial_counts is not None else \
+            _operation_counts(self.aerial_programs, "aerial ")
+        return model + _operation_counts(self.control_programs + self.flight_programs) + aerial
 
 
 @dataclass
@@ -163,6 +177,68 @@ def torque_limits(robot: Robot) -> list[float]:
     return [j.limits.torque if math.isfinite(j.limits.torque) else UNLIMITED_TORQUE for j in robot.joints]
 
 
+@dataclass
+class _Symbolic:
+    """The model derived symbolically, before any lowering: what the model's stage and the
+    controllers' stage both read, built once (before a worker process forks, run(jobs=2))."""
+    chain: object
+    graph: Graph
+    sym: ControlSymbols
+    dynamics: Dynamics
+    specs: list
+    base: BaseParameters
+    entries: list
+
+
+def _symbolic(robot: Robot, controllers: Sequence[str] | None) -> _Symbolic:
+    chain = chain_from_robot(robot)
+    graph = Graph()
+    sym = ControlSymbols(robot.dof)
+    dynamics = Dynamics(graph, chain, sym.q)     # the model's and the controllers' (the same q)
+    specs, base = model_and_base(chain, graph, dynamics)
+    entries = registry.laws() if controllers is None else [registry.get(name) for name in controllers]
+    return _Symbolic(chain, graph, sym, dynamics, specs, base, entries)
+
+
+def _wrapped_laws(robot: Robot, s: _Symbolic) -> list[tuple]:
+    """(registry entry, wrapped law) per law, built on the model's graph and dynamics."""
+    limits = torque_limits(robot)
+    return [(entry, wrap_law(entry.build(s.chain, s.graph, s.dynamics, s.sym), s.sym, limits, DEFAULT_SAMPLE_TIME))
+            for entry in s.entries]
+
+
+def _checked_ranges(robot: Robot, mass_matrix: Program, gravity: Program, want_ranges: bool,
+                    progress: Progress, timings: dict) -> gains.RobotRanges | None:
+    """check_mass_matrix, then (for controllers) what the gains read of the robot."""
+    check_mass_matrix(robot, mass_matrix)
+    if not want_ranges:
+        return None
+    progress("robot-aware default gains")
+    t = time.perf_counter()
+    ranges = gains.robot_ranges(robot, mass_matrix, gravity)
+    timings["gains"] = time.perf_counter() - t
+    return ranges
+
+
+def _add_controllers(robot: Robot, s: _Symbolic, wrapped, ranges: gains.RobotRanges, derived: Derived,
+                     progress: Progress) -> None:
+    """The robot-aware gains from ranges, then every law's specs with them, lowered."""
+    t = time.perf_counter()
+    design = gains.design(ranges, torque_limits(robot), DEFAULT_SAMPLE_TIME)
+    derived.gain_sets = gains.gain_sets([law for _, law in wrapped], design)
+    derived.input_gain_range = gains.input_gain_range(ranges)
+    derived.domains = {law.name: domains(law.params) for _, law in wrapped}
+    derived.tunable = registry.tunable_bounds([entry for entry, _ in wrapped], derived.gain_sets["robot"],
+                                              derived.domains)
+    derived.warnings = gains.input_gain_warnings(robot.name, derived.gain_sets, ranges)
+    derived.timings["gains"] = derived.timings.get("gains", 0.0) + time.perf_counter() - t
+    control = []
+    for entry, law in wrapped:   # X_init returns the robot set
+        control += control_specs(robot.name, with_defaults(law, derived.gain_sets["robot"][law.name]), s.sym)
+        derived.laws.append((entry.name, entry.label, law.title, entry.in_paper))
+    derived.control_programs = _lower_all(control, s.graph, progress, derived.timings)
+
+
 @without_cycle_collection
 def derive_all(robot: Robot, progress: Progress = lambda message: None,
                controllers: Sequence[str] | None = None) -> Derived:
@@ -170,69 +246,148 @@ def derive_all(robot: Robot, progress: Progress = lambda message: None,
     controllers: law names (registry order is kept), None for every registered law."""
     timings = {}
     start = time.perf_counter()
-    chain = chain_from_robot(robot)
-    graph = Graph()
-    sym = ControlSymbols(robot.dof)
-    dynamics = Dynamics(graph, chain, sym.q)     # the model's and the controllers' (the same q)
-    specs, base = model_and_base(chain, graph, dynamics)
-    entries = registry.laws() if controllers is None else [registry.get(name) for name in controllers]
-    wrapped, limits = [], torque_limits(robot)
-    if entries:
-        wrapped = [(entry, wrap_law(entry.build(chain, graph, dynamics, sym), sym, limits, DEFAULT_SAMPLE_TIME))
-                   for entry in entries]
+    s = _symbolic(robot, controllers)
+    wrapped = _wrapped_laws(robot, s)
     timings["derive"] = time.perf_counter() - start
-    programs = _lower_all(specs, graph, progress, timings)
-    check_mass_matrix(robot, next(p for p in programs if p.spec.name == "mass_matrix"))
-    derived = Derived(programs, [], timings, [], base_parameters=base)
+    programs = _lower_all(s.specs, s.graph, progress, timings)
+    by_name = {p.spec.name: p for p in programs}
+    ranges = _checked_ranges(robot, by_name["mass_matrix"], by_name["gravity_torque"], bool(wrapped),
+                             progress, timings)
+    derived = Derived(programs, [], timings, [], base_parameters=s.base)
     if wrapped:
-        progress("robot-aware default gains")
-        t = time.perf_counter()
-        by_name = {p.spec.name: p for p in programs}
-        ranges = gains.robot_ranges(robot, by_name["mass_matrix"], by_name["gravity_torque"])
-        design = gains.design(ranges, limits, DEFAULT_SAMPLE_TIME)
-        derived.gain_sets = gains.gain_sets([law for _, law in wrapped], design)
-        derived.input_gain_range = gains.input_gain_range(ranges)
-        derived.domains = {law.name: domains(law.params) for _, law in wrapped}
-        derived.tunable = registry.tunable_bounds([entry for entry, _ in wrapped], derived.gain_sets["robot"],
-                                                  derived.domains)
-        derived.warnings = gains.input_gain_warnings(robot.name, derived.gain_sets, ranges)
-        timings["gains"] = time.perf_counter() - t
-        control = []
-        for entry, law in wrapped:   # X_init returns the robot set
-            control += control_specs(robot.name, with_defaults(law, derived.gain_sets["robot"][law.name]), sym)
-            derived.laws.append((entry.name, entry.label, law.title, entry.in_paper))
-        derived.control_programs = _lower_all(control, graph, progress, timings)
+        _add_controllers(robot, s, wrapped, ranges, derived, progress)
     timings["total"] = time.perf_counter() - start
     return derived
 
 
+def model_module(robot: Robot, programs, base: BaseParameters) -> Module:
+    return Module(robot.name, "model", f"dynamics and kinematics of {robot.name}", tuple(programs), robot.dof,
+                  constants=(("BASE_PARAMETERS", base.count), ("BASE_PARAMETER_NAMES", list(base.names))))
+
+
+def control_module(robot: Robot, d: Derived) -> Module:
+    constants = (("GAIN_SETS", d.gain_sets), ("INPUT_GAIN_RANGE", d.input_gain_range),
+                 ("TUNABLE", d.tunable), ("DOMAINS", d.domains))
+    return Module(robot.name, "control", f"controllers of {robot.name}", tuple(d.control_programs),
+                  robot.dof, tuple(d.laws), constants)
+
+
+def _operation_counts(programs, label: str = "") -> list[tuple[str, dict]]:
+    return [(label + p.spec.name, p.ops) for p in programs]
+
+
 @without_cycle_collection
 def run(robot: Robot, progress: Progress = lambda message: None,
-        controllers: Sequence[str] | None = None) -> Result:
-    """controllers: law names to generate (None: every registered law)."""
+        controllers: Sequence[str] | None = None, jobs: int = 1) -> Result:
+    """controllers: law names to generate (None: every registered law).  jobs: 2 (or more)
+    derives the model's functions in a second process (Linux: forked) while this one derives
+    the controllers; the files are the same, but Result.programs and aerial_programs are then
+    empty and their operation counts come back instead (Result.operation_counts)."""
     # the flight controller first: rotors that cannot fly the robot fail before the long part
     flight_control = flight.flight_module(robot, progress) if robot.platform is not None else None
-    d = derive_all(robot, progress, controllers)
+    programs, aerial_programs, model_counts, aerial_counts = [], [], None, None
+    if jobs > 1 and can_fork():      # the model's files come back from the worker, written
+        d, files, model_counts, aerial_counts = _derive_forked(robot, progress, controllers)
+        modules = []
+    else:
+        d = derive_all(robot, progress, controllers)
+        programs, files = d.programs, {}
+        modules = [model_module(robot, programs, d.base_parameters)]
+        if robot.platform is not None:   # the coupled model beside the fixed-base one
+            aerial_programs = derive_aerial(robot, progress, d.timings)
+            d.timings["total"] += d.timings["aerial_total"]
+            modules.append(aerial_module(robot, aerial_programs))
     progress("writing code")
-    constants = (("GAIN_SETS", d.gain_sets), ("INPUT_GAIN_RANGE", d.input_gain_range),
-                 ("TUNABLE", d.tunable), ("DOMAINS", d.domains)) if d.laws else ()
-    modules = [Module(robot.name, "model", f"dynamics and kinematics of {robot.name}", tuple(d.programs), robot.dof,
-                      constants=(("BASE_PARAMETERS", d.base_parameters.count),
-                                 ("BASE_PARAMETER_NAMES", list(d.base_parameters.names))))]
-    if d.laws:
-        modules.append(Module(robot.name, "control", f"controllers of {robot.name}", tuple(d.control_programs),
-                              robot.dof, tuple(d.laws), constants))
-    flight_programs = []
-    if flight_control is not None:
-        modules.append(flight_control)
-        flight_programs = list(flight_control.programs)
-    aerial_programs = []
-    if robot.platform is not None:   # the coupled model beside the fixed-base one
-        aerial_programs = derive_aerial(robot, progress, d.timings)
-        d.timings["total"] += d.timings["aerial_total"]
-        modules.append(aerial_module(robot, aerial_programs))
-    files = {f"{robot.name}_base_parameters.json": base_parameters_json(robot.name, d.base_parameters)}
+    modules += [control_module(robot, d)] if d.laws else []
+    modules += [flight_control] if flight_control is not None else []
+    files[f"{robot.name}_base_parameters.json"] = base_parameters_json(robot.name, d.base_parameters)
     for module in modules:
         files.update(render_module(module, robot.source, robot.source_sha256))
-    return Result(robot, d.programs, files, d.timings, d.control_programs, d.gain_sets,
-                  d.input_gain_range, d.warnings, flight_programs, aerial_programs)
+    flight_programs = list(flight_control.programs) if flight_control is not None else []
+    return Result(robot, programs, dict(sorted(files.items())), d.timings, d.control_programs, d.gain_sets,
+                  d.input_gain_range, d.warnings, flight_programs, aerial_programs,
+                  model_counts=model_counts, aerial_counts=aerial_counts)
+
+
+def can_fork() -> bool:
+    """run(jobs=2) forks on Linux only (fork is unsafe with macOS's system libraries and
+    absent on Windows); elsewhere it derives in one process."""
+    return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+
+
+def _model_stage(robot: Robot, s: _Symbolic, want_ranges: bool, progress: Progress, send) -> None:
+    """The model's half of a derivation, given the symbolic model: lower mass_matrix and
+    gravity_torque, check M and send ("ranges", ranges, timings) for the gains; then lower the
+    rest, render the model's (and the coupled model's) files and send ("files", files,
+    timings, model counts, aerial counts).  Lowering reads only the definitions a function
+    needs, so it gives the same programs whether or not the laws were built on the graph."""
+    timings = {}
+    first = [spec for spec in s.specs if spec.name in ("mass_matrix", "gravity_torque")]
+    lowered = {p.spec.name: p for p in _lower_all(first, s.graph, progress, timings)}
+    ranges = _checked_ranges(robot, lowered["mass_matrix"], lowered["gravity_torque"], want_ranges,
+                             progress, timings)
+    send(("ranges", ranges, dict(timings)))
+    rest = [spec for spec in s.specs if spec.name not in lowered]
+    lowered.update((p.spec.name, p) for p in _lower_all(rest, s.graph, progress, timings))
+    programs = [lowered[spec.name] for spec in s.specs]
+    files = render_module(model_module(robot, programs, s.base), robot.source, robot.source_sha256)
+    aerial = []
+    if robot.platform is not None:
+        aerial = derive_aerial(robot, progress, timings)
+        files.update(render_module(aerial_module(robot, aerial), robot.source, robot.source_sha256))
+    send(("files", files, timings, _operation_counts(programs), _operation_counts(aerial, "aerial ")))
+
+
+def _serve(stage, connection) -> None:
+    """A worker's body: the stage's messages down the pipe, or ("error", traceback)."""
+    try:
+        stage(connection.send)
+    except BaseException:   # noqa: BLE001  (the parent redoes the stage and raises it itself)
+        connection.send(("error", traceback.format_exc()))
+    finally:
+        connection.close()
+
+
+def _derive_forked(robot: Robot, progress: Progress, controllers):
+    """derive_all and the model's files, the model's half in a forked worker (_model_stage)
+    while this process builds the laws, their gains and their programs.  Should the worker
+    fail (or die), its half runs again here, so that its error is raised as derive_all's."""
+    timings = {}
+    start = time.perf_counter()
+    s = _symbolic(robot, controllers)
+    stage = functools.partial(_model_stage, robot, s, bool(s.entries))
+    context = multiprocessing.get_context("fork")
+    receive, send = context.Pipe(duplex=False)
+    worker = context.Process(target=_serve, args=(functools.partial(stage, progress), send), daemon=True)
+    worker.start()
+    send.close()
+    inline = []     # the stage's messages when it ran here
+
+    def message(kind: str):
+        if not inline:
+            try:
+                received = receive.recv()
+            except EOFError:
+                received = ("error", "the worker ended without a message")
+            if received[0] != "error":
+                return received
+            worker.kill()
+            stage(lambda message: None, inline.append)      # raises the worker's error here
+        return next(m for m in inline if m[0] == kind)
+
+    try:
+        wrapped = _wrapped_laws(robot, s)
+        timings["derive"] = time.perf_counter() - start
+        _, ranges, stage_timings = message("ranges")
+        timings.update(stage_timings)
+        derived = Derived([], [], timings, [], base_parameters=s.base)
+        if wrapped:
+            _add_controllers(robot, s, wrapped, ranges, derived, progress)
+        _, files, stage_timings, model_counts, aerial_counts = message("files")
+        timings.update((k, v) for k, v in stage_timings.items() if k != "gains")
+    finally:
+        if worker.is_alive():
+            worker.kill()
+        worker.join()
+    timings["total"] = time.perf_counter() - start     # both halves, the coupled model's too
+    return derived, files, model_counts, aerial_counts

@@ -2,11 +2,15 @@
 from __future__ import annotations
 
 import gc
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
+import yaml
 from talon_robotics.derive import pipeline
+from talon_robotics.derive.input.robot import RobotFileError, load_robot
 
 
 def test_the_pipeline_pauses_the_cycle_collector_and_restores_it():
@@ -37,7 +41,7 @@ def test_the_command_ends_without_teardown_yet_writes_and_prints_everything(tmp_
     from talon_robotics.derive.input.robot import DEFAULT_ROBOT
     out = tmp_path / "command"
     done = subprocess.run([sys.executable, "-m", "talon_robotics.derive", str(DEFAULT_ROBOT), "--out", str(out)],
-                          capture_output=True, text=True)
+                          check=False, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     lines = done.stdout.strip().splitlines()
     assert lines[0].startswith("derive: ") and lines[-1].startswith("  derived in "), lines[-3:]
@@ -47,5 +51,80 @@ def test_the_command_ends_without_teardown_yet_writes_and_prints_everything(tmp_
     for name in names:
         assert (out / name).read_bytes() == (tmp_path / "main" / name).read_bytes(), name
     failed = subprocess.run([sys.executable, "-m", "talon_robotics.derive", str(tmp_path / "missing.yaml")],
-                            capture_output=True, text=True)
+                            check=False, capture_output=True, text=True)
     assert failed.returncode == 2 and failed.stderr.startswith("derive: error: "), failed.stderr
+
+
+# ---- run(jobs=2): the model's half in a forked worker ------------------------------------------
+
+needs_fork = pytest.mark.skipif(not pipeline.can_fork(), reason="run(jobs=2) forks on Linux only")
+ROBOTS = Path(__file__).resolve().parent.parent / "derive" / "input" / "robots"
+
+
+def _same_run(robot, **kwargs):
+    one, two = pipeline.run(robot, **kwargs), pipeline.run(robot, jobs=2, **kwargs)
+    assert sorted(one.files) == sorted(two.files)
+    for name in one.files:
+        assert one.files[name] == two.files[name], name
+    assert one.operation_counts() == two.operation_counts()
+    assert one.gain_sets == two.gain_sets and one.warnings == two.warnings
+    assert [p.spec.name for p in one.control_programs] == [p.spec.name for p in two.control_programs]
+    assert two.programs == [] and two.aerial_programs == []
+    return one, two
+
+
+@needs_fork
+def test_two_jobs_write_what_one_writes():
+    """The paper arm with every controller: the same files, operation counts (the listing
+    of `derive`), gains and warnings, the model's programs staying in the worker."""
+    _, two = _same_run(load_robot(ROBOTS / "paper_arm.yaml"))
+    assert {"gains", "mass_matrix", "computed_torque_step", "total"} <= set(two.seconds)
+
+
+@needs_fork
+def test_two_jobs_write_the_flight_controller_and_the_coupled_model_too():
+    """A robot with a platform: the coupled model is derived in the worker, the flight
+    controller here."""
+    one, _ = _same_run(load_robot(ROBOTS / "paper_drone_arm.yaml"), controllers=())
+    assert any(name.startswith("aerial ") for name, _ in one.operation_counts())
+
+
+@needs_fork
+def test_a_failing_worker_s_error_is_raised_here(tmp_path):
+    """M(q) singular: check_mass_matrix fails in the worker; the parent redoes its half and
+    raises the same one-line RobotFileError."""
+    data = yaml.safe_load((ROBOTS / "paper_arm.yaml").read_text())
+    data["joints"][1].update(mass=0.0, com=[0, 0, 0], inertia=[0, 0, 0, 0, 0, 0])
+    data.pop("payload", None)
+    path = tmp_path / "massless.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(RobotFileError, match=r"joints\[1\]: moves no mass") as serial:
+        pipeline.run(load_robot(path))
+    with pytest.raises(RobotFileError) as forked:
+        pipeline.run(load_robot(path), jobs=2)
+    assert str(forked.value) == str(serial.value)
+
+
+@needs_fork
+def test_a_worker_that_dies_is_replaced_by_this_process(monkeypatch):
+    """The worker ends without a message (killed, out of memory): its half runs here."""
+    parent, stage = os.getpid(), pipeline._model_stage
+
+    def dying(*args):
+        if os.getpid() != parent:
+            os._exit(3)
+        return stage(*args)
+    monkeypatch.setattr(pipeline, "_model_stage", dying)
+    robot = load_robot(ROBOTS / "paper_arm.yaml")
+    files = pipeline.run(robot, jobs=2, controllers=("pd_gravity",)).files
+    monkeypatch.undo()
+    assert files == pipeline.run(robot, controllers=("pd_gravity",)).files
+
+
+def test_jobs_must_be_a_positive_whole_number(capsys):
+    from talon_robotics.derive import cli
+    for bad in ("0", "-1", "two"):
+        with pytest.raises(SystemExit) as exit_:
+            cli.main(["-j", bad, "--out", "unused"])
+        assert exit_.value.code == 2
+        assert "--jobs: expected a whole number of processes, at least 1" in capsys.readouterr().err
