@@ -1,12 +1,15 @@
 """The `derive` command end to end (every controller, every file written), this tree against a
 git revision of it, alternating in the same minutes; then where this tree's time goes.
 
-    python benchmarks/bench_derive_cli.py [ROBOT.yaml ...] [--baseline REV] [--runs N] [--no-phases]
+    python benchmarks/bench_derive_cli.py [ROBOT.yaml ...] [--baseline REV] [--runs N] [--jobs 1,2] [--no-phases]
 
-Each run is a fresh `python -m talon_robotics.derive -q ROBOT --out DIR` (imports included, as
-a user runs it).  The revision's derive/, src/ and templates/ are exported with `git archive`
-into a temporary folder (the repository is not touched) and run the same way; both outputs
-are compared file by file (they must be byte-identical unless the output changed on purpose).
+Each run is a fresh `python -m talon_robotics.derive -q -j N ROBOT --out DIR` (imports
+included, as a user runs it), this tree with each `-j` of --jobs (1: one process; 2: the
+model's half in a forked second process, derive's default on a Linux machine with two CPUs).
+The revision's derive/, src/ and templates/ are exported with `git archive` into a temporary
+folder (the repository is not touched) and run the same way, without -j (which it may not
+know); the outputs are compared file by file (they must be byte-identical unless the output
+changed on purpose), and this tree's -j 2 against its -j 1.
 The best and the median of the runs are printed with the load average, since the machine may
 be shared.  Targets (issue 13): the Panda under 3 s, the UR5 under 2 s.
 
@@ -54,11 +57,11 @@ def exported(revision: str, folder: Path) -> Path:
     return tree
 
 
-def derive_seconds(pythonpath: Path | None, robot: Path, out: Path) -> float:
+def derive_seconds(pythonpath: Path | None, robot: Path, out: Path, options: tuple = ()) -> float:
     """One `derive` run; pythonpath None: the installed talon_robotics (this tree, editable)."""
     env = {**os.environ, "PYTHONPATH": str(pythonpath)} if pythonpath else os.environ
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "talon_robotics.derive", "-q", str(robot), "--out", str(out)],
+    subprocess.run([sys.executable, "-m", "talon_robotics.derive", "-q", *options, str(robot), "--out", str(out)],
                    check=True, env=env, cwd=out.parent)
     return time.perf_counter() - start
 
@@ -69,33 +72,38 @@ def differing(a: Path, b: Path) -> list[str]:
                                      and filecmp.cmp(a / n, b / n, shallow=False))]
 
 
-def compare(robots, revision: str, runs: int) -> None:
+def compare(robots, revision: str, runs: int, jobs: list[int]) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         (tmp / "base").mkdir()
         this = None
         base = package(exported(revision, tmp / "base"), tmp / "base") if revision else None
-        print(f"`derive ROBOT` with every controller, {runs} runs each"
-              + (f", alternating with revision {revision}" if base else ""))
+        print(f"`derive ROBOT` with every controller, {runs} runs each, this tree with -j "
+              + " and -j ".join(map(str, jobs)) + (f", alternating with revision {revision}" if base else ""))
         print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-        header = f"{'robot':<8} {'best [s]':>9} {'median':>7} {'target':>7}"
+        header = f"{'robot':<8} {'jobs':>4} {'best [s]':>9} {'median':>7} {'target':>7}"
         if base:
             header += f" {revision + ' best':>14} {'median':>7} {'ratio':>6}  output"
         print(header)
         for robot in robots:
             name = robot.stem
-            mine, theirs = [], []
+            mine, theirs = {j: [] for j in jobs}, []
             for k in range(runs):
-                mine.append(derive_seconds(this, robot, tmp / f"out_this_{name}"))
+                for j in jobs:
+                    mine[j].append(derive_seconds(this, robot, tmp / f"out_this_{name}_{j}", ("-j", str(j))))
                 if base:
                     theirs.append(derive_seconds(base, robot, tmp / f"out_base_{name}"))
-            line = (f"{name:<8} {min(mine):>9.2f} {statistics.median(mine):>7.2f} "
-                    f"{TARGETS.get(name, float('nan')):>7.1f}")
-            if base:
-                diff = differing(tmp / f"out_this_{name}", tmp / f"out_base_{name}")
-                line += (f" {min(theirs):>14.2f} {statistics.median(theirs):>7.2f} "
-                         f"{min(mine) / min(theirs):>6.2f}  {'identical' if not diff else 'differs: ' + ', '.join(diff)}")
-            print(line)
+            for j in jobs:
+                line = (f"{name:<8} {j:>4} {min(mine[j]):>9.2f} {statistics.median(mine[j]):>7.2f} "
+                        f"{TARGETS.get(name, float('nan')):>7.1f}")
+                if base:
+                    diff = differing(tmp / f"out_this_{name}_{j}", tmp / f"out_base_{name}")
+                    line += (f" {min(theirs):>14.2f} {statistics.median(theirs):>7.2f} {min(mine[j]) / min(theirs):>6.2f}"
+                             f"  {'identical' if not diff else 'differs: ' + ', '.join(diff)}")
+                print(line)
+            for j in jobs[1:]:
+                diff = differing(tmp / f"out_this_{name}_{jobs[0]}", tmp / f"out_this_{name}_{j}")
+                print(f"{name:<8} -j {j} against -j {jobs[0]}: {'identical' if not diff else 'DIFFERS: ' + ', '.join(diff)}")
         print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
@@ -158,10 +166,12 @@ def main() -> None:
     parser.add_argument("--baseline", default=BASELINE, help="git revision to compare with ('' for none; "
                         "default %(default)s, derive before issue 13)")
     parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--jobs", default="1,2", help="this tree's `derive -j` values, comma-separated "
+                        "(default %(default)s: one process, and the model's half in a second one)")
     parser.add_argument("--no-phases", action="store_true")
     args = parser.parse_args()
     robots = [p.resolve() for p in args.robots or DEFAULT]
-    compare(robots, args.baseline, args.runs)
+    compare(robots, args.baseline, args.runs, [int(j) for j in args.jobs.split(",")])
     if not args.no_phases:
         for robot in robots:
             phases(robot)

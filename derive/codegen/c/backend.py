@@ -118,8 +118,12 @@ def _body(unpack, temporaries, program: Program, assignments) -> list[str]:
             load(n.name for n in symbols_in(expr))
 
     def write(a):
-        if a["in_place"] and str(a["expr"]) == element_load.get(a["access"]):
-            return      # a held state element: in place, its next value is already there
+        # a held state element: in place, its next value is already there.  Only an atom can
+        # print as the element's load symbol (any other node prints an operator or a call),
+        # so no other expression is printed to compare
+        expr = sp.sympify(a["expr"])
+        if a["in_place"] and expr.is_Atom and str(expr) == element_load.get(a["access"]):
+            return
         load([element_load.get(a["access"])])
         load_for(sp.sympify(a["expr"]))
         body.append(f"{a['access']} = {a['c']};")
