@@ -58,8 +58,11 @@ def exported(revision: str, folder: Path) -> Path:
 
 
 def derive_seconds(pythonpath: Path | None, robot: Path, out: Path, options: tuple = ()) -> float:
-    """One `derive` run; pythonpath None: the installed talon_robotics (this tree, editable)."""
-    env = {**os.environ, "PYTHONPATH": str(pythonpath)} if pythonpath else os.environ
+    """One `derive` run; pythonpath None: the installed talon_robotics (this tree, editable).
+    Bytecode is cached as an installed package's is (pip compiles it): the first, untimed run
+    of each tree writes it, even where PYTHONDONTWRITEBYTECODE is set."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env.update({"PYTHONPATH": str(pythonpath)} if pythonpath else {})
     start = time.perf_counter()
     subprocess.run([sys.executable, "-m", "talon_robotics.derive", "-q", *options, str(robot), "--out", str(out)],
                    check=True, env=env, cwd=out.parent)
@@ -88,6 +91,9 @@ def compare(robots, revision: str, runs: int, jobs: list[int]) -> None:
         for robot in robots:
             name = robot.stem
             mine, theirs = {j: [] for j in jobs}, []
+            derive_seconds(this, robot, tmp / "warm_up")           # compiles the bytecode
+            if base:
+                derive_seconds(base, robot, tmp / "warm_up")
             for k in range(runs):
                 for j in jobs:
                     mine[j].append(derive_seconds(this, robot, tmp / f"out_this_{name}_{j}", ("-j", str(j))))

@@ -3,9 +3,10 @@
 The sign a sum is named with (``could_extract_minus_sign``, ``negated``), the order of a
 sum's terms in print (``ordered_terms``), the order the CSE walks arguments in
 (``ordered``), how tightly a product binds (``precedence``), and a * b, a + b, a - b of
-numbers and symbols (``times``, ``plus``, ``minus``): sympy gets each by building negations
-and sort keys, converting numbers through evalf, or through flatten's general machinery and
-the assumption system, which cost more than the answer.  These functions give sympy's
+numbers and symbols (``times``, ``plus``, ``minus``), what the assumption system deduces
+from a fact (``memoised_facts``): sympy gets each by building negations and sort keys,
+converting numbers through evalf, through flatten's general machinery and the assumption
+system, or by running its inference rules again, which cost more than the answer.  These functions give sympy's
 answers (sympy 1.14) from what the expressions already hold and hand every case they do not
 cover to sympy; tests/test_canonical.py compares each with sympy's on every call that
 several arms' derivations make, and the generated files are byte-identical with them and
@@ -13,11 +14,14 @@ without them.
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
 from functools import lru_cache
 
 import sympy as sp
 from mpmath.libmp import mpf_sign
 from sympy.core.add import _addsort
+from sympy.core.assumptions import _assume_rules
+from sympy.core.facts import FactKB
 from sympy.core.exprtools import decompose_power
 from sympy.core.function import Derivative, Function
 from sympy.core.parameters import global_parameters
@@ -343,3 +347,49 @@ def _negative_of(b):
     if _is_plain_symbol(b):
         return sp.Mul._from_args((sp.S.NegativeOne, b), is_commutative=True)
     return negated(b) if isinstance(b, sp.Basic) else -b
+
+
+# ---- the assumption system's deductions ---------------------------------------------------
+
+#: (what the knowledge base knew, the new facts) -> the entries deduce_all_facts writes
+_DEDUCTIONS: dict = {}
+_DEDUCTIONS_KEPT = 1 << 14
+_deduce_all_facts = FactKB.deduce_all_facts
+
+
+def _memoised_deduce_all_facts(kb, facts):
+    """FactKB.deduce_all_facts: the knowledge base updated with every implication of facts.
+    The update depends only on what kb already knows and on the facts, and a derivation asks
+    for a few hundred distinct ones some 6,000 times (each new sum or product asked about a
+    property copies its class's facts and deduces, each answer found is deduced from): the
+    entries written are kept per (kb's items, facts) and written again in the same order, so
+    that the dict, its order included, is the one sympy's rules give."""
+    items = tuple(facts.items()) if isinstance(facts, dict) else tuple(facts)
+    if kb.rules is not _assume_rules:
+        return _deduce_all_facts(kb, items)
+    key = (frozenset(kb.items()), items)
+    writes = _DEDUCTIONS.get(key)
+    if writes is None:
+        before = dict(kb)
+        _deduce_all_facts(kb, items)       # raises InconsistentAssumptions as it would
+        writes = tuple((k, v) for k, v in kb.items() if k not in before or before[k] is not v)
+        if len(_DEDUCTIONS) < _DEDUCTIONS_KEPT:
+            _DEDUCTIONS[key] = writes
+        return None
+    for k, v in writes:
+        kb[k] = v
+    return None
+
+
+@contextmanager
+def memoised_facts():
+    """FactKB.deduce_all_facts memoised (``_memoised_deduce_all_facts``) while the block runs
+    (process-wide, as any patch of sympy; nested blocks keep the outer one's)."""
+    if FactKB.deduce_all_facts is _memoised_deduce_all_facts:
+        yield
+        return
+    FactKB.deduce_all_facts = _memoised_deduce_all_facts
+    try:
+        yield
+    finally:
+        FactKB.deduce_all_facts = _deduce_all_facts

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .canonical import memoised_facts
 from .codegen.module import Module
 from .codegen.program import Program, lower
 from .codegen.render import render_module
@@ -151,6 +152,7 @@ def derive_model(robot: Robot, progress: Progress = lambda message: None) -> tup
 
 
 @without_cycle_collection
+@memoised_facts()
 def derive_aerial(robot: Robot, progress: Progress = lambda message: None,
                   timings: dict | None = None) -> list[Program]:
     """The coupled platform + arm model's programs (a robot with a platform), on a graph of
@@ -240,6 +242,7 @@ def _add_controllers(robot: Robot, s: _Symbolic, wrapped, ranges: gains.RobotRan
 
 
 @without_cycle_collection
+@memoised_facts()
 def derive_all(robot: Robot, progress: Progress = lambda message: None,
                controllers: Sequence[str] | None = None) -> Derived:
     """Model and controller programs, derived on one graph so they share intermediates.
@@ -277,6 +280,7 @@ def _operation_counts(programs, label: str = "") -> list[tuple[str, dict]]:
 
 
 @without_cycle_collection
+@memoised_facts()
 def run(robot: Robot, progress: Progress = lambda message: None,
         controllers: Sequence[str] | None = None, jobs: int = 1) -> Result:
     """controllers: law names to generate (None: every registered law).  jobs: 2 (or more)

@@ -302,3 +302,42 @@ def test_the_memoised_free_symbols_are_sympys():
     wrong = [node for node in nodes if program.free_symbols(node) != node.free_symbols]
     assert not wrong, wrong[:3]
 
+
+
+def test_every_memoised_fact_deduction_is_sympys(monkeypatch):
+    """canonical.memoised_facts: on every deduction of a 3-joint arm's derivation with every
+    controller and of the paper's drone arm (flight controller and coupled model), the
+    knowledge base it leaves, the order of its entries included, is the one sympy's
+    deduce_all_facts leaves on a copy; most of them are writes replayed from the memo."""
+    from sympy.core.facts import FactKB
+    memo, replayed, checked = canonical._memoised_deduce_all_facts, [], []
+
+    def compared(kb, facts):
+        facts = tuple(facts.items()) if isinstance(facts, dict) else tuple(facts)
+        copy = FactKB(kb.rules)
+        copy.update(kb)
+        canonical._deduce_all_facts(copy, facts)
+        replayed.append((frozenset(kb.items()), facts) in canonical._DEDUCTIONS)
+        memo(kb, facts)
+        assert list(kb.items()) == list(copy.items()), facts
+        checked.append(1)
+    monkeypatch.setattr(canonical, "_memoised_deduce_all_facts", compared)
+    monkeypatch.setattr(canonical, "_DEDUCTIONS", {})
+    pipeline.derive_all(load_robot(ROOT / "tests" / "robots" / "chain3_standard.yaml"))
+    pipeline.run(load_robot(ROOT / "derive" / "input" / "robots" / "paper_drone_arm.yaml"), controllers=())
+    assert FactKB.deduce_all_facts is canonical._deduce_all_facts      # restored after
+    assert len(checked) > 2000 and sum(replayed) > 0.9 * len(checked), (len(checked), sum(replayed))
+
+
+def test_memoised_facts_raise_inconsistent_assumptions_and_restore_sympy_s():
+    from sympy.core.facts import FactKB, InconsistentAssumptions
+    with canonical.memoised_facts():
+        assert FactKB.deduce_all_facts is canonical._memoised_deduce_all_facts
+        with canonical.memoised_facts():         # nested: the outer one's
+            pass
+        assert FactKB.deduce_all_facts is canonical._memoised_deduce_all_facts
+        for _ in range(2):                        # a miss, then (were it kept) a hit
+            with pytest.raises(InconsistentAssumptions):
+                sp.Symbol("inconsistent", positive=True, negative=True)
+        assert sp.Symbol("p", positive=True).is_nonnegative and sp.Symbol("q", positive=True).is_nonnegative
+    assert FactKB.deduce_all_facts is canonical._deduce_all_facts
