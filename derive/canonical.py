@@ -21,8 +21,8 @@ import sympy as sp
 from mpmath.libmp import mpf_sign
 from sympy.core.add import _addsort
 from sympy.core.assumptions import _assume_rules
-from sympy.core.facts import FactKB
 from sympy.core.exprtools import decompose_power
+from sympy.core.facts import FactKB
 from sympy.core.function import Derivative, Function
 from sympy.core.parameters import global_parameters
 from sympy.core.sorting import default_sort_key
