@@ -289,24 +289,29 @@ def run(robot: Robot, progress: Progress = lambda message: None,
     empty and their operation counts come back instead (Result.operation_counts)."""
     # the flight controller first: rotors that cannot fly the robot fail before the long part
     flight_control = flight.flight_module(robot, progress) if robot.platform is not None else None
+
+    def files_of_this_process(d: Derived) -> dict:
+        """The controllers', the flight controller's and the base parameters' files."""
+        progress("writing code")
+        files = {f"{robot.name}_base_parameters.json": base_parameters_json(robot.name, d.base_parameters)}
+        for module in ([control_module(robot, d)] if d.laws else []) + ([flight_control] if flight_control else []):
+            files.update(render_module(module, robot.source, robot.source_sha256))
+        return files
+
     programs, aerial_programs, model_counts, aerial_counts = [], [], None, None
     if jobs > 1 and can_fork():      # the model's files come back from the worker, written
-        d, files, model_counts, aerial_counts = _derive_forked(robot, progress, controllers)
-        modules = []
+        d, files, model_counts, aerial_counts = _derive_forked(robot, progress, controllers, files_of_this_process)
     else:
         d = derive_all(robot, progress, controllers)
-        programs, files = d.programs, {}
+        programs = d.programs
         modules = [model_module(robot, programs, d.base_parameters)]
         if robot.platform is not None:   # the coupled model beside the fixed-base one
             aerial_programs = derive_aerial(robot, progress, d.timings)
             d.timings["total"] += d.timings["aerial_total"]
             modules.append(aerial_module(robot, aerial_programs))
-    progress("writing code")
-    modules += [control_module(robot, d)] if d.laws else []
-    modules += [flight_control] if flight_control is not None else []
-    files[f"{robot.name}_base_parameters.json"] = base_parameters_json(robot.name, d.base_parameters)
-    for module in modules:
-        files.update(render_module(module, robot.source, robot.source_sha256))
+        files = files_of_this_process(d)
+        for module in modules:
+            files.update(render_module(module, robot.source, robot.source_sha256))
     flight_programs = list(flight_control.programs) if flight_control is not None else []
     return Result(robot, programs, dict(sorted(files.items())), d.timings, d.control_programs, d.gain_sets,
                   d.input_gain_range, d.warnings, flight_programs, aerial_programs,
@@ -352,9 +357,10 @@ def _serve(stage, connection) -> None:
         connection.close()
 
 
-def _derive_forked(robot: Robot, progress: Progress, controllers):
-    """derive_all and the model's files, the model's half in a forked worker (_model_stage)
-    while this process builds the laws, their gains and their programs.  Should the worker
+def _derive_forked(robot: Robot, progress: Progress, controllers, files_of_this_process):
+    """derive_all and every file, the model's half in a forked worker (_model_stage) while
+    this process builds the laws, their gains and their programs, and renders its own files
+    (files_of_this_process(derived)) before it waits for the worker's.  Should the worker
     fail (or die), its half runs again here, so that its error is raised as derive_all's."""
     timings = {}
     start = time.perf_counter()
@@ -387,7 +393,9 @@ def _derive_forked(robot: Robot, progress: Progress, controllers):
         derived = Derived([], [], timings, [], base_parameters=s.base)
         if wrapped:
             _add_controllers(robot, s, wrapped, ranges, derived, progress)
-        _, files, stage_timings, model_counts, aerial_counts = message("files")
+        files = files_of_this_process(derived)
+        _, model_files, stage_timings, model_counts, aerial_counts = message("files")
+        files.update(model_files)
         timings.update((k, v) for k, v in stage_timings.items() if k != "gains")
     finally:
         if worker.is_alive():
