@@ -37,10 +37,12 @@ def to_casadi(expr, env: dict):
             result = ca.if_else(to_casadi(condition, env), to_casadi(value, env), result)
         return result
     args = [to_casadi(a, env) for a in expr.args]
-    if expr.is_Add or expr.is_Mul:     # most nodes, so tested first: a left fold
+    if expr.is_Add:     # most nodes, so tested first; sum1 is the same left fold, in one call
+        return ca.sum1(ca.vertcat(*args))
+    if expr.is_Mul:
         total = args[0]
         for a in args[1:]:
-            total = total + a if expr.is_Add else total * a
+            total = total * a
         return total
     if type(expr).__name__ == "IsFinite":     # x == x rules out NaN, |x| < inf rules out inf
         return ca.logic_and(args[0] == args[0], ca.fabs(args[0]) < float("inf"))
