@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import threading
 from pathlib import Path
 
 # sympy memoises its constructors in an LRU cache of 1,000 entries by default, which a 7-joint
@@ -55,9 +56,12 @@ def parser() -> argparse.ArgumentParser:
 
 
 def default_jobs() -> int:
-    """2 where a second CPU is this process's to use and run() can fork, else 1."""
+    """2 where a second CPU is this process's to use, run() can fork, and the process runs
+    one Python thread (a fork copies no other thread, and a lock another thread held, the
+    output stream's say, would stay held in the worker: main() called in a program with
+    threads derives in one process unless given -j), else 1."""
     cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    return 2 if cpus >= 2 and can_fork() else 1
+    return 2 if cpus >= 2 and can_fork() and threading.active_count() == 1 else 1
 
 
 def _jobs(text: str) -> int:

@@ -128,3 +128,20 @@ def test_jobs_must_be_a_positive_whole_number(capsys):
             cli.main(["-j", bad, "--out", "unused"])
         assert exit_.value.code == 2
         assert "--jobs: expected a whole number of processes, at least 1" in capsys.readouterr().err
+
+
+def test_two_jobs_are_the_default_only_with_one_python_thread(monkeypatch):
+    """A program with other threads (a notebook's, a server's) derives in one process unless
+    it asks for -j: a fork would copy none of them, and a lock one of them held stays held."""
+    import threading
+
+    from talon_robotics.derive import cli
+    monkeypatch.setattr(pipeline, "can_fork", lambda: True)
+    monkeypatch.setattr(cli, "can_fork", lambda: True)
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    assert cli.default_jobs() == 2
+    monkeypatch.setattr(threading, "active_count", lambda: 2)
+    assert cli.default_jobs() == 1
+    monkeypatch.setattr(threading, "active_count", lambda: 1)
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0}, raising=False)
+    assert cli.default_jobs() == 1
