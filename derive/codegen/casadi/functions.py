@@ -37,13 +37,13 @@ def to_casadi(expr, env: dict):
             result = ca.if_else(to_casadi(condition, env), to_casadi(value, env), result)
         return result
     args = [to_casadi(a, env) for a in expr.args]
-    if expr.is_Add:     # most nodes, so tested first; sum1 is the same left fold, in one call
+    # sums and products are most nodes, so tested first.  Each SX operation from Python costs
+    # tens of microseconds; sum1 and mtimes are the same left folds in one call (for two
+    # factors, a * b is the cheaper call)
+    if expr.is_Add:
         return ca.sum1(ca.vertcat(*args))
     if expr.is_Mul:
-        total = args[0]
-        for a in args[1:]:
-            total = total * a
-        return total
+        return ca.mtimes(args) if len(args) > 2 else args[0] * args[1]
     if type(expr).__name__ == "IsFinite":     # x == x rules out NaN, |x| < inf rules out inf
         return ca.logic_and(args[0] == args[0], ca.fabs(args[0]) < float("inf"))
     for kind, combine in _NARY.items():
