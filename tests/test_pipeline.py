@@ -139,6 +139,7 @@ def test_two_jobs_are_the_default_only_with_one_python_thread(monkeypatch):
     monkeypatch.setattr(pipeline, "can_fork", lambda: True)
     monkeypatch.setattr(cli, "can_fork", lambda: True)
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    monkeypatch.setattr(threading, "active_count", lambda: 1)    # the suite may run threads of its own
     assert cli.default_jobs() == 2
     monkeypatch.setattr(threading, "active_count", lambda: 2)
     assert cli.default_jobs() == 1
