@@ -125,7 +125,7 @@ def _body(unpack, temporaries, program: Program, assignments) -> list[str]:
         if a["in_place"] and expr.is_Atom and str(expr) == element_load.get(a["access"]):
             return
         load([element_load.get(a["access"])])
-        load_for(sp.sympify(a["expr"]))
+        load_for(expr)
         body.append(f"{a['access']} = {a['c']};")
     load([u["symbol"] for u in unpack if not u["in_struct"]])
     ready = [[] for _ in range(len(temporaries) + 1)]     # in-place writes after temporary k - 1
