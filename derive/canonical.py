@@ -6,11 +6,11 @@ sum's terms in print (``ordered_terms``), the order the CSE walks arguments in
 numbers and symbols (``times``, ``plus``, ``minus``), what the assumption system deduces
 from a fact (``memoised_facts``): sympy gets each by building negations and sort keys,
 converting numbers through evalf, through flatten's general machinery and the assumption
-system, or by running its inference rules again, which cost more than the answer.  These functions give sympy's
-answers (sympy 1.14) from what the expressions already hold and hand every case they do not
-cover to sympy; tests/test_canonical.py compares each with sympy's on every call that
-several arms' derivations make, and the generated files are byte-identical with them and
-without them.
+system, or by running its inference rules again, which cost more than the answer.  These
+functions give sympy's answers (sympy 1.14) from what the expressions already hold and hand
+every case they do not cover to sympy; tests/test_canonical.py compares each with sympy's on
+every call that several arms' derivations make, and the generated files are byte-identical
+with them and without them.
 """
 from __future__ import annotations
 

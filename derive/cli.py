@@ -46,10 +46,11 @@ def parser() -> argparse.ArgumentParser:
                            "under the arm: the aerial model too, its input a body wrench")
     urdf.add_argument("--inertia-check", choices=("error", "warn"), default="error",
                       help="non-physical inertias: reject (default) or warn and keep")
-    p.add_argument("-j", "--jobs", type=_jobs, default=default_jobs(), metavar="N",
+    jobs = default_jobs()
+    p.add_argument("-j", "--jobs", type=_jobs, default=jobs, metavar="N",
                    help="processes per robot: 2 derives the model's functions in a second process "
                         "while the controllers are derived (Linux; more act as 2); 1 keeps to one "
-                        f"(default: {default_jobs()} on this machine; the files are the same)")
+                        f"(default: {jobs} on this machine; the files are the same)")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     p.add_argument("--version", action="version", version=f"derive {__version__}")
     return p
