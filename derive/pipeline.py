@@ -14,9 +14,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .canonical import memoised_facts
+from .codegen.backends import BACKENDS
 from .codegen.module import Module
 from .codegen.program import Program, lower
-from .codegen.backends import BACKENDS
 from .codegen.render import render_module
 from .control import flight, gains, registry
 from .control.law import ControlSymbols, domains, with_defaults, wrap_law

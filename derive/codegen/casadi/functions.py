@@ -23,7 +23,9 @@ _RELATIONAL = {sp.StrictGreaterThan: lambda a, b: a > b, sp.StrictLessThan: lamb
 
 
 def to_casadi(expr, env: dict):
-    """A sympy expression over symbols bound in env (name -> SX) as an SX expression."""
+    """A sympy expression over symbols bound in env (name -> SX) as an SX expression, node
+    by node (_Tape builds whole functions a level at a time, and uses this for the nodes it
+    does not batch; tests/test_casadi_tape.py holds the two to the same SX graph)."""
     if expr.is_Symbol:
         return env[expr.name]
     if expr.is_Number:
@@ -77,15 +79,118 @@ def to_casadi(expr, env: dict):
     raise TypeError(f"no CasADi translation for {type(expr).__name__}")
 
 
+class _Tape:
+    """One function's expressions as CasADi SX, built a level at a time.
+
+    Each SX operation called from Python costs tens of microseconds, most of it SWIG's
+    argument conversion, whatever the size of its operands; on vectors CasADi applies the
+    operation element by element, making each element exactly the node the scalar operation
+    makes (its simplifications look at the operands only).  So the expressions are taken
+    apart into binary sums, binary products, reciprocals and unary functions (a sum or a
+    product of several terms as to_casadi's left fold), every node is given its level (one
+    more than its operands'), and each level's operations of one kind are one vector
+    operation on operands gathered from V, the vector of every value so far.  Any other
+    node (a power that is not -1, 1/2 or a positive integer, Piecewise, Min, a comparison
+    ...) goes through to_casadi once its symbols' values are known.  The SX graph is the
+    one to_casadi builds, node for node, so the serialised functions are the same bytes."""
+
+    def __init__(self, inputs: list, names: list[str]):
+        self.slot = {name: k for k, name in enumerate(names)}   # a symbol's value's node
+        self.level = [0] * len(names)
+        self.nodes = []          # (kind, operands or expression, tag) of every other node
+        self.start = ca.vertcat(*inputs)
+        self.constants: list[float] = []
+        self._constant_slot: dict[float, int] = {}
+
+    def _node(self, kind, operands, tag=None) -> int:
+        slot = len(self.level)
+        self.nodes.append((slot, kind, operands, tag))
+        self.level.append(1 + max((self.level[k] for k in operands), default=0))
+        return slot
+
+    def _constant(self, value: float) -> int:
+        if value not in self._constant_slot:      # one slot per value: CasADi shares it too
+            self._constant_slot[value] = self._node("constant", (), value)
+            self.level[-1] = 0
+        return self._constant_slot[value]
+
+    def bind(self, name: str, slot: int) -> None:
+        self.slot[name] = slot
+
+    def add(self, expr) -> int:
+        """The slot of expr's value (a sympy expression over bound symbols)."""
+        if expr.is_Symbol:
+            return self.slot[expr.name]
+        if expr.is_Number:
+            return self._constant(float(expr))
+        if expr is sp.true or expr is sp.false:
+            return self._constant(1.0 if expr is sp.true else 0.0)
+        if expr.is_Add or expr.is_Mul:
+            operands = [self.add(a) for a in expr.args]
+            kind = "+" if expr.is_Add else "*"
+            result = operands[0]
+            for b in operands[1:]:
+                result = self._node(kind, (result, b))
+            return result
+        if expr.is_Pow and (expr.exp == -1 or expr.exp == sp.S.Half or expr.exp.is_Integer and expr.exp > 0):
+            base = self.add(expr.base)
+            if expr.exp == -1:
+                return self._node("1/", (base,))
+            if expr.exp == sp.S.Half:
+                return self._node(ca.sqrt, (base,))
+            result = base
+            for _ in range(int(expr.exp) - 1):
+                result = self._node("*", (result, base))
+            return result
+        function = _UNARY.get(type(expr))
+        if function is not None:
+            return self._node(function, (self.add(expr.args[0]),))
+        symbols = sorted(expr.free_symbols, key=lambda s: s.name)
+        return self._node("expression", tuple(self.slot[s.name] for s in symbols), (expr, symbols))
+
+    def values(self):
+        """V: every slot's SX value, a column (filled level by level, in place)."""
+        V = ca.vertcat(self.start, ca.SX.zeros(len(self.level) - self.start.numel()))
+        by_level: dict[int, dict] = {}
+        for slot, kind, operands, tag in self.nodes:
+            by_level.setdefault(self.level[slot], {}).setdefault(kind, []).append((slot, operands, tag))
+        for level in sorted(by_level):
+            for kind, group in by_level[level].items():
+                V[[slot for slot, _, _ in group]] = self._evaluate(kind, group, V)
+        return V
+
+    @staticmethod
+    def _evaluate(kind, group, V):
+        def gathered(k):
+            return V[[operands[k] for _, operands, _ in group]]
+        if kind == "constant":
+            return ca.SX(ca.DM([tag for _, _, tag in group]))
+        if kind == "+":
+            return gathered(0) + gathered(1)
+        if kind == "*":
+            return gathered(0) * gathered(1)
+        if kind == "1/":
+            return 1 / gathered(0)
+        if kind == "expression":
+            results = []
+            for _, operands, (expr, symbols) in group:
+                env = {s.name: V[k] for s, k in zip(symbols, operands)}
+                results.append(to_casadi(expr, env))
+            return ca.vertcat(*results)
+        return kind(gathered(0))
+
+
 def casadi_function(name: str, program: Program) -> ca.Function:
     spec = program.spec
     inputs = [ca.SX.sym(a.name, a.size) for a in spec.inputs]
-    env = {s.name: inputs[i][k] for i, a in enumerate(spec.inputs) for k, s in enumerate(a.symbols)}
+    tape = _Tape(inputs, [s.name for a in spec.inputs for s in a.symbols])
     for symbol, expr in program.temporaries:
-        env[symbol.name] = to_casadi(expr, env)
+        tape.bind(symbol.name, tape.add(expr))
+    slots = [[tape.add(sp.sympify(e)) for e in exprs] for exprs in program.outputs]
+    V = tape.values()
     outputs = []
-    for arg, exprs in zip(spec.outputs, program.outputs):
-        flat = ca.vertcat(*[to_casadi(sp.sympify(e), env) for e in exprs])
+    for arg, output in zip(spec.outputs, slots):
+        flat = V[output]
         # row-major flat -> CasADi's column-major matrix
         outputs.append(flat if len(arg.shape) <= 1 else ca.reshape(flat, arg.shape[1], arg.shape[0]).T)
     # an output updating an input in place (a controller's state) is "<name>_next": CasADi's
