@@ -49,23 +49,20 @@ def parser() -> argparse.ArgumentParser:
     jobs = default_jobs()
     p.add_argument("-j", "--jobs", type=_jobs, default=jobs, metavar="N",
                    help="processes per robot: 2 derives the model's functions in a second process "
-                        "while the controllers are derived, 3 also renders the model's CasADi file "
-                        "in a third (Linux; more act as 3); 1 keeps to one (default: "
-                        f"{jobs} on this machine; the files are the same)")
+                        "while the controllers are derived (Linux; more act as 2); 1 keeps to one "
+                        f"(default: {jobs} on this machine; the files are the same)")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     p.add_argument("--version", action="version", version=f"derive {__version__}")
     return p
 
 
 def default_jobs() -> int:
-    """3 where a second CPU is this process's to use, run() can fork, and the process runs
+    """2 where a second CPU is this process's to use, run() can fork, and the process runs
     one Python thread (a fork copies no other thread, and a lock another thread held, the
     output stream's say, would stay held in the worker: main() called in a program with
-    threads derives in one process unless given -j), else 1.  Three processes on two CPUs:
-    the third (the model's CasADi file) shares them with the other two's last stages, then
-    takes the CPU the controllers' process leaves (docs/derive-speed.md)."""
+    threads derives in one process unless given -j), else 1."""
     cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    return 3 if cpus >= 2 and can_fork() and threading.active_count() == 1 else 1
+    return 2 if cpus >= 2 and can_fork() and threading.active_count() == 1 else 1
 
 
 def _jobs(text: str) -> int:

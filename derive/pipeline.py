@@ -14,7 +14,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .canonical import memoised_facts
-from .codegen.backends import BACKENDS
 from .codegen.module import Module
 from .codegen.program import Program, lower
 from .codegen.render import render_module
@@ -284,12 +283,12 @@ def _operation_counts(programs, label: str = "") -> list[tuple[str, dict]]:
 @memoised_facts()
 def run(robot: Robot, progress: Progress = lambda message: None,
         controllers: Sequence[str] | None = None, jobs: int = 1) -> Result:
-    """controllers: law names to generate (None: every registered law).  jobs: 2 derives the
-    model's functions in a second process (Linux: forked) while this one derives the
-    controllers, 3 (or more) renders the model's CasADi file in a third; the files are the
-    same, but Result.programs and aerial_programs are then empty and their operation counts
-    come back instead (Result.operation_counts).  A fork copies only the calling thread: a
-    program running other threads should keep to jobs=1 (derive's default there)."""
+    """controllers: law names to generate (None: every registered law).  jobs: 2 (or more)
+    derives the model's functions in a second process (Linux: forked) while this one derives
+    the controllers; the files are the same, but Result.programs and aerial_programs are then
+    empty and their operation counts come back instead (Result.operation_counts).  A fork
+    copies only the calling thread: a program running other threads should keep to jobs=1
+    (derive's default there)."""
     # the flight controller first: rotors that cannot fly the robot fail before the long part
     flight_control = flight.flight_module(robot, progress) if robot.platform is not None else None
 
@@ -303,8 +302,7 @@ def run(robot: Robot, progress: Progress = lambda message: None,
 
     programs, aerial_programs, model_counts, aerial_counts = [], [], None, None
     if jobs > 1 and can_fork():      # the model's files come back from the worker, written
-        d, files, model_counts, aerial_counts = _derive_forked(robot, progress, controllers, files_of_this_process,
-                                                               jobs)
+        d, files, model_counts, aerial_counts = _derive_forked(robot, progress, controllers, files_of_this_process)
     else:
         d = derive_all(robot, progress, controllers)
         programs = d.programs
@@ -328,15 +326,12 @@ def can_fork() -> bool:
     return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
 
 
-def _model_stage(robot: Robot, s: _Symbolic, want_ranges: bool, casadi_apart: bool, progress: Progress,
-                 send) -> None:
+def _model_stage(robot: Robot, s: _Symbolic, want_ranges: bool, progress: Progress, send) -> None:
     """The model's half of a derivation, given the symbolic model: lower mass_matrix and
     gravity_torque, check M and send ("ranges", ranges, timings) for the gains; then lower the
     rest, render the model's (and the coupled model's) files and send ("files", files,
     timings, model counts, aerial counts).  Lowering reads only the definitions a function
-    needs, so it gives the same programs whether or not the laws were built on the graph.
-    casadi_apart: the model's CasADi file is rendered in a process of its own (forked) while
-    this one renders the rest."""
+    needs, so it gives the same programs whether or not the laws were built on the graph."""
     timings = {}
     first = [spec for spec in s.specs if spec.name in ("mass_matrix", "gravity_torque")]
     lowered = {p.spec.name: p for p in _lower_all(first, s.graph, progress, timings)}
@@ -346,25 +341,12 @@ def _model_stage(robot: Robot, s: _Symbolic, want_ranges: bool, casadi_apart: bo
     rest = [spec for spec in s.specs if spec.name not in lowered]
     lowered.update((p.spec.name, p) for p in _lower_all(rest, s.graph, progress, timings))
     programs = [lowered[spec.name] for spec in s.specs]
-    model = model_module(robot, programs, s.base)
-    here = [name for name in BACKENDS if not (casadi_apart and name == "casadi")]
-    apart = _Forked(functools.partial(_send_rendered, robot, model, ["casadi"])) if casadi_apart else None
-    try:
-        files = render_module(model, robot.source, robot.source_sha256, here)
-        aerial = []
-        if robot.platform is not None:
-            aerial = derive_aerial(robot, progress, timings)
-            files.update(render_module(aerial_module(robot, aerial), robot.source, robot.source_sha256))
-        if apart is not None:
-            files.update(apart.message("files")[1])
-    finally:
-        if apart is not None:
-            apart.close()
+    files = render_module(model_module(robot, programs, s.base), robot.source, robot.source_sha256)
+    aerial = []
+    if robot.platform is not None:
+        aerial = derive_aerial(robot, progress, timings)
+        files.update(render_module(aerial_module(robot, aerial), robot.source, robot.source_sha256))
     send(("files", files, timings, _operation_counts(programs), _operation_counts(aerial, "aerial ")))
-
-
-def _send_rendered(robot: Robot, module: Module, backends, send) -> None:
-    send(("files", render_module(module, robot.source, robot.source_sha256, backends)))
 
 
 def _serve(stage, connection) -> None:
@@ -379,17 +361,16 @@ def _serve(stage, connection) -> None:
 
 class _Forked:
     """stage(send) run in a forked process, whose messages message(kind) returns in order.
-    Should the process fail (or die), the stage runs again here, inline(send) (stage itself
-    if not given), so that its error is raised here as it would be in one process."""
+    Should the process fail (or die), the stage runs again here, inline(send), so that its
+    error is raised here as it would be in one process."""
 
-    def __init__(self, stage: Callable, inline: Callable | None = None):
+    def __init__(self, stage: Callable, inline: Callable):
         context = multiprocessing.get_context("fork")
         self._receive, send = context.Pipe(duplex=False)
-        # not a daemon: the model's worker forks the CasADi process; close() always joins
-        self._process = context.Process(target=_serve, args=(stage, send))
+        self._process = context.Process(target=_serve, args=(stage, send), daemon=True)
         self._process.start()
         send.close()
-        self._inline = inline or stage
+        self._inline = inline
         self._ran_here: list = []     # the stage's messages, when it ran here
 
     def message(self, kind: str):
@@ -411,18 +392,16 @@ class _Forked:
         self._receive.close()
 
 
-def _derive_forked(robot: Robot, progress: Progress, controllers, files_of_this_process, jobs: int):
+def _derive_forked(robot: Robot, progress: Progress, controllers, files_of_this_process):
     """derive_all and every file, the model's half in a forked worker (_model_stage) while
     this process builds the laws, their gains and their programs, and renders its own files
-    (files_of_this_process(derived)) before it waits for the worker's; jobs >= 3: the
-    worker renders the model's CasADi file in a third process.  Should the worker fail (or
-    die), its half runs again here (in this process alone), so that its error is raised as
-    derive_all's."""
+    (files_of_this_process(derived)) before it waits for the worker's.  Should the worker
+    fail (or die), its half runs again here, so that its error is raised as derive_all's."""
     timings = {}
     start = time.perf_counter()
     s = _symbolic(robot, controllers)
     stage = functools.partial(_model_stage, robot, s, bool(s.entries))
-    worker = _Forked(functools.partial(stage, jobs >= 3, progress), functools.partial(stage, False, lambda _: None))
+    worker = _Forked(functools.partial(stage, progress), functools.partial(stage, lambda message: None))
     try:
         wrapped = _wrapped_laws(robot, s)
         timings["derive"] = time.perf_counter() - start

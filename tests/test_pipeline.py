@@ -61,8 +61,8 @@ needs_fork = pytest.mark.skipif(not pipeline.can_fork(), reason="run(jobs=2) for
 ROBOTS = Path(__file__).resolve().parent.parent / "derive" / "input" / "robots"
 
 
-def _same_run(robot, jobs=2, **kwargs):
-    one, two = pipeline.run(robot, **kwargs), pipeline.run(robot, jobs=jobs, **kwargs)
+def _same_run(robot, **kwargs):
+    one, two = pipeline.run(robot, **kwargs), pipeline.run(robot, jobs=2, **kwargs)
     assert sorted(one.files) == sorted(two.files)
     for name in one.files:
         assert one.files[name] == two.files[name], name
@@ -74,12 +74,10 @@ def _same_run(robot, jobs=2, **kwargs):
 
 
 @needs_fork
-@pytest.mark.parametrize("jobs", [2, 3])
-def test_two_or_three_jobs_write_what_one_writes(jobs):
+def test_two_jobs_write_what_one_writes():
     """The paper arm with every controller: the same files, operation counts (the listing
-    of `derive`), gains and warnings, the model's programs staying in the worker (and, at 3,
-    its CasADi file rendered in a third process)."""
-    _, two = _same_run(load_robot(ROBOTS / "paper_arm.yaml"), jobs)
+    of `derive`), gains and warnings, the model's programs staying in the worker."""
+    _, two = _same_run(load_robot(ROBOTS / "paper_arm.yaml"))
     assert {"gains", "mass_matrix", "computed_torque_step", "total"} <= set(two.seconds)
 
 
@@ -87,7 +85,7 @@ def test_two_or_three_jobs_write_what_one_writes(jobs):
 def test_two_jobs_write_the_flight_controller_and_the_coupled_model_too():
     """A robot with a platform: the coupled model is derived in the worker, the flight
     controller here."""
-    one, _ = _same_run(load_robot(ROBOTS / "paper_drone_arm.yaml"), 3, controllers=())
+    one, _ = _same_run(load_robot(ROBOTS / "paper_drone_arm.yaml"), controllers=())
     assert any(name.startswith("aerial ") for name, _ in one.operation_counts())
 
 
@@ -123,24 +121,6 @@ def test_a_worker_that_dies_is_replaced_by_this_process(monkeypatch):
     assert files == pipeline.run(robot, controllers=("pd_gravity",)).files
 
 
-@needs_fork
-def test_a_casadi_process_that_dies_is_replaced_by_the_worker(monkeypatch):
-    """jobs=3: the process rendering the model's CasADi file ends without a message; the
-    worker renders the file itself, and the files are those of one process."""
-    parent, send_rendered = os.getpid(), pipeline._send_rendered
-
-    def dying(*args):
-        if os.getppid() != parent:       # the CasADi process, forked by the worker
-            os._exit(3)
-        return send_rendered(*args)
-    monkeypatch.setattr(pipeline, "_send_rendered", dying)
-    robot = load_robot(ROBOTS / "paper_arm.yaml")
-    files = pipeline.run(robot, jobs=3, controllers=("pd_gravity",)).files
-    monkeypatch.undo()
-    assert files == pipeline.run(robot, controllers=("pd_gravity",)).files
-    assert "paper_arm_model.casadi" in files
-
-
 def test_jobs_must_be_a_positive_whole_number(capsys):
     from talon_robotics.derive import cli
     for bad in ("0", "-1", "two"):
@@ -150,7 +130,7 @@ def test_jobs_must_be_a_positive_whole_number(capsys):
         assert "--jobs: expected a whole number of processes, at least 1" in capsys.readouterr().err
 
 
-def test_three_jobs_are_the_default_only_with_one_python_thread(monkeypatch):
+def test_two_jobs_are_the_default_only_with_one_python_thread(monkeypatch):
     """A program with other threads (a notebook's, a server's) derives in one process unless
     it asks for -j: a fork would copy none of them, and a lock one of them held stays held."""
     import threading
@@ -160,7 +140,7 @@ def test_three_jobs_are_the_default_only_with_one_python_thread(monkeypatch):
     monkeypatch.setattr(cli, "can_fork", lambda: True)
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
     monkeypatch.setattr(threading, "active_count", lambda: 1)    # the suite may run threads of its own
-    assert cli.default_jobs() == 3
+    assert cli.default_jobs() == 2
     monkeypatch.setattr(threading, "active_count", lambda: 2)
     assert cli.default_jobs() == 1
     monkeypatch.setattr(threading, "active_count", lambda: 1)

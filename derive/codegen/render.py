@@ -9,7 +9,6 @@ from __future__ import annotations
 import functools
 import os
 import tempfile
-from collections.abc import Collection
 from importlib import metadata, resources
 from pathlib import Path
 
@@ -54,13 +53,11 @@ def render_templates(backend: Backend, module: Module, robot_file: str, sha256: 
     return files
 
 
-def render_module(module: Module, robot_file: str, sha256: str,
-                  backends: Collection[str] | None = None) -> dict[str, str]:
-    """Every file of one module, from every backend that writes that kind of module (of
-    those named in backends, if given)."""
+def render_module(module: Module, robot_file: str, sha256: str) -> dict[str, str]:
+    """Every file of one module, from every backend that writes that kind of module."""
     files = {}
     for backend in BACKENDS.values():
-        if module.kind not in backend.kinds or backends is not None and backend.name not in backends:
+        if module.kind not in backend.kinds:
             continue
         if backend.templates:
             files.update(render_templates(backend, module, robot_file, sha256))
