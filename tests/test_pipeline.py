@@ -32,6 +32,25 @@ def test_the_pipeline_pauses_the_cycle_collector_and_restores_it():
         gc.enable()
 
 
+def test_the_entry_point_imports_with_the_collector_paused_then_runs_with_it(monkeypatch):
+    """talon_robotics.derive.command (the console script, python -m): the imports made
+    without collections, frozen, and the command itself run with the collector enabled
+    (run() pauses it where it pays; a derive of several robots may collect in between)."""
+    import talon_robotics.derive as derive
+    from talon_robotics.derive import cli
+    seen = {}
+
+    def recorded():
+        seen.update(enabled=gc.isenabled(), frozen=gc.get_freeze_count())
+    monkeypatch.setattr(cli, "command", recorded)
+    try:
+        derive.command()
+    finally:
+        gc.unfreeze()
+        gc.enable()
+    assert seen["enabled"] and seen["frozen"] > 0
+
+
 def test_the_command_ends_without_teardown_yet_writes_and_prints_everything(tmp_path):
     """`python -m talon_robotics.derive` (cli.command: os._exit after main) with its output
     piped, as a script or CI reads it: every line printed up to the last (nothing lost in a
