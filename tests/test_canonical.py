@@ -252,6 +252,66 @@ def test_the_lowerings_unevaluated_constructions_are_what_evaluation_builds(monk
     assert MinMaxBase.__dict__["__new__"] is sympys[MinMaxBase] and _Inequality.__dict__["__new__"] is sympys[_Inequality]
 
 
+def _sympy_saturation(tau, limit):
+    """law.saturate as it was: the Piecewise evaluated, its conditions put in canonical form
+    by sympy (asking the assumption system about each)."""
+    return sp.Piecewise((limit, sp.Ge(tau, limit, evaluate=False)), (tau, sp.Gt(tau, -limit, evaluate=False)),
+                        (-limit, True))
+
+
+def test_every_saturation_the_laws_build_is_sympys(monkeypatch):
+    """law.saturate builds the Piecewise unevaluated, with its conditions in the canonical
+    form sympy would give them: on every torque of every law for a 3-joint arm and the paper
+    arm, and on torques built to move a number and a negative coefficient across, the same
+    expression as sympy's evaluation, argument order included."""
+    from talon_robotics.derive.control import law
+    seen = []
+    saturate = law.saturate
+
+    def compared(tau, limit):
+        result, reference = saturate(tau, limit), _sympy_saturation(tau, limit)
+        assert result == reference and result.args == reference.args, tau
+        seen.append(tau)
+        return result
+    monkeypatch.setattr(law, "saturate", compared)
+    for path in ("tests/robots/chain3_standard.yaml", "derive/input/robots/paper_arm.yaml"):
+        robot = load_robot(ROOT / path)
+        pipeline._wrapped_laws(robot, pipeline._symbolic(robot, None))
+    limit = sp.Symbol("tau_max", positive=True)
+    for tau in (1 - 2 * x, -3 * x + y - sp.Rational(1, 2), sp.Float(0.5) * x + 2, -x, x * y, 2 * sp.sin(x) - 1):
+        compared(tau, limit)
+    assert len(seen) >= 5 * (3 + 2) + 6
+
+
+def test_a_canonical_condition_is_sympys_where_sympy_cannot_decide_it():
+    """law._canonical_condition against sympy's piecewise._canonical_coeff on relationals of
+    crafted sides: the same relational, argument order included, wherever sympy leaves it
+    undecided; where sympy decides it (the sides cancel, as in 2 L - x >= -x - 1), it is a
+    relational of the same truth value."""
+    import itertools
+
+    from sympy.functions.elementary.piecewise import _canonical_coeff
+    from talon_robotics.derive.control.law import _canonical_condition
+    limit = sp.Symbol("tau_max", positive=True)
+    sides = [1 - 2 * x, -2 * x, 2 * x + 1, -x - 1, x, -y, -2 * y + 3, sp.Integer(3), -sp.Rational(1, 2),
+             limit, -limit, 2 * limit - x, x * y - 2, -3 * x * y]
+    same = decided = 0
+    for lhs, rhs in itertools.permutations(sides, 2):
+        if lhs.is_number and rhs.is_number:
+            continue
+        for relation in (sp.Ge, sp.Gt, sp.Le, sp.Lt):
+            given = relation(lhs, rhs, evaluate=False)     # as saturate gives Piecewise its conditions
+            ours, sympys = _canonical_condition(given), _canonical_coeff(given)
+            if isinstance(sympys, sp.logic.boolalg.BooleanAtom):
+                point = {x: 0.3, y: -1.7, limit: 2.5}
+                assert bool(ours.subs(point)) == bool(sympys), (lhs, rhs, relation)
+                decided += 1
+            else:
+                assert ours == sympys and ours.args == sympys.args, (lhs, rhs, relation)
+                same += 1
+    assert same > 600 and decided > 0
+
+
 def test_numbers_are_still_compared_while_the_lowering_builds():
     """sympy's own code compares numbers through the inequality classes (Min and Max against
     their identities, -1 > -oo): those are still decided while program._as_built is on."""
