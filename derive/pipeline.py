@@ -353,43 +353,10 @@ def _serve(stage, connection) -> None:
     """A worker's body: the stage's messages down the pipe, or ("error", traceback)."""
     try:
         stage(connection.send)
-    except BaseException:   # noqa: BLE001  (the caller redoes the stage and raises it itself)
+    except BaseException:   # noqa: BLE001  (the parent redoes the stage and raises it itself)
         connection.send(("error", traceback.format_exc()))
     finally:
         connection.close()
-
-
-class _Forked:
-    """stage(send) run in a forked process, whose messages message(kind) returns in order.
-    Should the process fail (or die), the stage runs again here, inline(send), so that its
-    error is raised here as it would be in one process."""
-
-    def __init__(self, stage: Callable, inline: Callable):
-        context = multiprocessing.get_context("fork")
-        self._receive, send = context.Pipe(duplex=False)
-        self._process = context.Process(target=_serve, args=(stage, send), daemon=True)
-        self._process.start()
-        send.close()
-        self._inline = inline
-        self._ran_here: list = []     # the stage's messages, when it ran here
-
-    def message(self, kind: str):
-        if not self._ran_here:
-            try:
-                received = self._receive.recv()
-            except EOFError:
-                received = ("error", "the worker ended without a message")
-            if received[0] != "error":
-                return received
-            self._process.kill()
-            self._inline(self._ran_here.append)      # raises the worker's error here
-        return next(m for m in self._ran_here if m[0] == kind)
-
-    def close(self) -> None:
-        if self._process.is_alive():
-            self._process.kill()
-        self._process.join()
-        self._receive.close()
 
 
 def _derive_forked(robot: Robot, progress: Progress, controllers, files_of_this_process):
@@ -401,20 +368,40 @@ def _derive_forked(robot: Robot, progress: Progress, controllers, files_of_this_
     start = time.perf_counter()
     s = _symbolic(robot, controllers)
     stage = functools.partial(_model_stage, robot, s, bool(s.entries))
-    worker = _Forked(functools.partial(stage, progress), functools.partial(stage, lambda message: None))
+    context = multiprocessing.get_context("fork")
+    receive, send = context.Pipe(duplex=False)
+    worker = context.Process(target=_serve, args=(functools.partial(stage, progress), send), daemon=True)
+    worker.start()
+    send.close()
+    inline = []     # the stage's messages when it ran here
+
+    def message(kind: str):
+        if not inline:
+            try:
+                received = receive.recv()
+            except EOFError:
+                received = ("error", "the worker ended without a message")
+            if received[0] != "error":
+                return received
+            worker.kill()
+            stage(lambda message: None, inline.append)      # raises the worker's error here
+        return next(m for m in inline if m[0] == kind)
+
     try:
         wrapped = _wrapped_laws(robot, s)
         timings["derive"] = time.perf_counter() - start
-        _, ranges, stage_timings = worker.message("ranges")
+        _, ranges, stage_timings = message("ranges")
         timings.update(stage_timings)
         derived = Derived([], [], timings, [], base_parameters=s.base)
         if wrapped:
             _add_controllers(robot, s, wrapped, ranges, derived, progress)
         files = files_of_this_process(derived)
-        _, model_files, stage_timings, model_counts, aerial_counts = worker.message("files")
+        _, model_files, stage_timings, model_counts, aerial_counts = message("files")
         files.update(model_files)
         timings.update((k, v) for k, v in stage_timings.items() if k != "gains")
     finally:
-        worker.close()
+        if worker.is_alive():
+            worker.kill()
+        worker.join()
     timings["total"] = time.perf_counter() - start     # both halves, the coupled model's too
     return derived, files, model_counts, aerial_counts

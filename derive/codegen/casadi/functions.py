@@ -97,9 +97,8 @@ class _Tape:
     def __init__(self, inputs: list, names: list[str]):
         self.slot = {name: k for k, name in enumerate(names)}   # a symbol's value's node
         self.level = [0] * len(names)
-        self.nodes = []          # (kind, operands or expression, tag) of every other node
+        self.nodes = []          # (slot, kind, operand slots, tag) of every other node
         self.start = ca.vertcat(*inputs)
-        self.constants: list[float] = []
         self._constant_slot: dict[float, int] = {}
 
     def _node(self, kind, operands, tag=None) -> int:
