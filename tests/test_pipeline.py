@@ -36,7 +36,7 @@ def test_the_entry_point_imports_with_the_collector_paused_then_runs_with_it(mon
     """talon_robotics.derive.command (the console script, python -m): the imports made
     without collections, frozen, and the command itself run with the collector enabled
     (run() pauses it where it pays; a derive of several robots may collect in between)."""
-    import talon_robotics.derive as derive
+    from talon_robotics import derive
     from talon_robotics.derive import cli
     seen = {}
 
