@@ -146,6 +146,7 @@ def _sympys_printing(monkeypatch):
     """The printers as they print through sympy's own methods (the reference)."""
     from talon_robotics.derive.codegen import printing
     monkeypatch.setattr(printing.BranchPrinting, "doprint", CodePrinter.doprint)
+    monkeypatch.setattr(printing.BranchPrinting, "_print", Printer._print)
     monkeypatch.setattr(printing.BranchPrinting, "_print_Add", StrPrinter._print_Add)
     monkeypatch.setattr(printing.BranchPrinting, "_as_ordered_terms", Printer._as_ordered_terms)
     monkeypatch.setattr(printing.BranchPrinting, "parenthesize", StrPrinter.parenthesize)
@@ -176,6 +177,7 @@ def test_the_reference_printing_is_sympys_own(monkeypatch):
     fast = (c.doprint_real(expr), py.doprint_real(expr))
     _sympys_printing(monkeypatch)
     assert CPrinter._print_Mul is C89CodePrinter._print_Mul and CPrinter("arm").doprint.__func__ is CodePrinter.doprint
+    assert PythonPrinter()._print.__func__ is Printer._print
     assert (CPrinter("arm").doprint_real(expr), PythonPrinter().doprint_real(expr)) == fast
 
 

@@ -8,6 +8,7 @@ from contextlib import contextmanager
 from functools import lru_cache
 
 import sympy as sp
+from sympy.core.function import AppliedUndef, UndefinedFunction
 from sympy.core.mul import _keep_coeff
 from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.precedence import precedence as sympy_precedence
@@ -57,7 +58,7 @@ def _mul_parts(expr) -> tuple:
     Python printer.  tests/test_canonical.py compares the printed code with sympy's."""
     c, e = expr.as_coeff_Mul()
     sign = ""
-    if c < 0:
+    if c.is_extended_negative:      # c < 0, without sympifying the 0
         expr, sign = _kept_coefficient(-c, e), "-"
     numerator, denominator, pow_paren = [], [], []
     for item in _ordered_factors(expr):
@@ -140,6 +141,46 @@ class BranchPrinting:
         # extract a minus sign, which builds its negation
         p = precedence(item) if isinstance(item, sp.Basic) else sympy_precedence(item)
         return f"({self._print(item)})" if p < level or (not strict and p <= level) else self._print(item)
+
+    def _print(self, expr, **kwargs):
+        # sympy's Printer._print finds the method for each expression again (the printmethod
+        # test's failed attribute lookup, then the _print_<class> names along the MRO): found
+        # once per type of expression here, by sympy's own search (_method_of)
+        if kwargs or isinstance(expr, type):
+            return super()._print(expr, **kwargs)
+        methods = self.__dict__.setdefault("_methods", {})
+        kind = type(expr)
+        method = methods.get(kind)
+        if method is None:
+            method = methods[kind] = self._method_of(kind)
+        if method is False:
+            return super()._print(expr)
+        self._print_level += 1
+        try:
+            return method(expr)
+        finally:
+            self._print_level -= 1
+
+    def _method_of(self, kind):
+        """The printing method sympy's Printer._print (sympy 1.14) picks for an expression of
+        type kind, or False where it would let the expression print itself or fall back to
+        emptyPrinter (those go through sympy's _print)."""
+        if self.printmethod and hasattr(kind, self.printmethod):
+            return False
+        classes = kind.__mro__
+        if AppliedUndef in classes:
+            classes = classes[classes.index(AppliedUndef):]
+        if UndefinedFunction in classes:
+            classes = classes[classes.index(UndefinedFunction):]
+        if sp.Function in classes:
+            i = classes.index(sp.Function)
+            classes = tuple(c for c in classes[:i] if c.__name__ == classes[0].__name__
+                            or c.__name__.endswith("Base")) + classes[i:]
+        for cls in classes:
+            method = getattr(self, "_print_" + cls.__name__, None)
+            if method is not None:
+                return method
+        return False
 
     def _handle_UnevaluatedExpr(self, expr):
         return expr     # no UnevaluatedExpr in derived code: skip sympy's walk looking for one
