@@ -5,7 +5,7 @@ expressions; the layout of a file is its templates' job."""
 from __future__ import annotations
 
 from contextlib import contextmanager
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import sympy as sp
 from sympy.core.function import AppliedUndef, UndefinedFunction
@@ -148,11 +148,10 @@ class BranchPrinting:
         # once per type of expression here, by sympy's own search (_method_of)
         if kwargs or isinstance(expr, type):
             return super()._print(expr, **kwargs)
-        methods = self.__dict__.setdefault("_methods", {})
         kind = type(expr)
-        method = methods.get(kind)
+        method = self._methods.get(kind)
         if method is None:
-            method = methods[kind] = self._method_of(kind)
+            method = self._methods[kind] = self._method_of(kind)
         if method is False:
             return super()._print(expr)
         self._print_level += 1
@@ -160,6 +159,11 @@ class BranchPrinting:
             return method(expr)
         finally:
             self._print_level -= 1
+
+    @cached_property
+    def _methods(self) -> dict:
+        """type -> the method _print uses for it (False: sympy's _print), this printer's."""
+        return {}
 
     def _method_of(self, kind):
         """The printing method sympy's Printer._print (sympy 1.14) picks for an expression of

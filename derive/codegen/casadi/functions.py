@@ -104,13 +104,12 @@ class _Tape:
     def _node(self, kind, operands, tag=None) -> int:
         slot = len(self.level)
         self.nodes.append((slot, kind, operands, tag))
-        self.level.append(1 + max((self.level[k] for k in operands), default=0))
+        self.level.append(1 + max((self.level[k] for k in operands), default=-1))   # a leaf: 0
         return slot
 
     def _constant(self, value: float) -> int:
         if value not in self._constant_slot:      # one slot per value: CasADi shares it too
             self._constant_slot[value] = self._node("constant", (), value)
-            self.level[-1] = 0
         return self._constant_slot[value]
 
     def bind(self, name: str, slot: int) -> None:
