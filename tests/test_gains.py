@@ -66,6 +66,27 @@ def test_input_gain_range_is_diag_minv_over_the_joint_box_by_pinocchio(generated
     assert "sqrt(g_min_i g_max_i)" in info["rule"]
 
 
+@pytest.mark.parametrize("path", [CHAIN3, ROOT / "tests" / "robots" / "puma560.yaml"], ids=["chain3", "puma560"])
+def test_ranges_over_the_joints_read_are_the_ranges_over_the_whole_grid(generated_robots, path):
+    """robot_ranges evaluates M(q) and G(q) only where the joints they read vary (no
+    fixed-base arm's M reads the first joint): the same numbers, bit for bit, as over the
+    whole grid of the joint-limit box."""
+    generated = generated_robots(path)
+    programs = {p.spec.name: p for p in generated.result.programs}
+    M, G = programs["mass_matrix"], programs["gravity_torque"]
+    assert 0 not in gains.inputs_read(M) and gains.inputs_read(M) | gains.inputs_read(G)
+    robot, n = generated.robot, generated.robot.dof
+    grid, k = gains.joint_box_grid(robot)
+    assert len(gains.over_grid(M, gains.joint_box_axes(robot)[0])) == k ** len(gains.inputs_read(M))
+    M_all = gains.numeric(M)(grid).reshape(-1, n, n)
+    g_all = gains.inverse_diagonal(M_all)
+    ranges = gains.robot_ranges(robot, M, G)
+    np.testing.assert_array_equal(ranges.diag_minv_min, g_all.min(axis=0))
+    np.testing.assert_array_equal(ranges.diag_minv_max, g_all.max(axis=0))
+    np.testing.assert_array_equal(ranges.diag_m_max, np.diagonal(M_all, axis1=1, axis2=2).max(axis=0))
+    np.testing.assert_array_equal(ranges.gravity_max, np.abs(gains.numeric(G)(grid)).max(axis=0))
+
+
 @pytest.mark.parametrize("n", [1, 2, 3, 7])
 def test_inverse_diagonal_is_the_inverse_s_diagonal(n):
     """The batched Cholesky against np.linalg.inv, on matrices as ill-conditioned as a UR5's

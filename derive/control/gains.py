@@ -110,19 +110,45 @@ def joint_box(robot) -> tuple[np.ndarray, np.ndarray]:
     return low, high
 
 
+def joint_box_axes(robot) -> tuple[list[np.ndarray], int]:
+    """The grid's values per joint (k of them, evenly spaced over the joint-limit box), and k."""
+    k = grid_points(robot.dof)
+    return [np.linspace(lo, hi, k) for lo, hi in zip(*joint_box(robot))], k
+
+
+def _grid(axes) -> np.ndarray:
+    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(axes))
+
+
 def joint_box_grid(robot) -> tuple[np.ndarray, int]:
     """The grid of the joint-limit box (a joint without limits spans [-pi, pi])."""
-    k = grid_points(robot.dof)
-    axes = [np.linspace(lo, hi, k) for lo, hi in zip(*joint_box(robot))]
-    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, robot.dof), k
+    axes, k = joint_box_axes(robot)
+    return _grid(axes), k
+
+
+def inputs_read(program) -> set[int]:
+    """Positions of the entries of the program's single vector input that it reads."""
+    (arg,) = program.spec.inputs
+    read = set().union(*(e.free_symbols for e in program.expressions()))
+    return {k for k, s in enumerate(arg.symbols) if s in read}
+
+
+def over_grid(program, axes) -> np.ndarray:
+    """The program over the grid of axes (one array of values per input entry), evaluated
+    only where the entries it reads vary: an entry it does not read keeps one value.  A
+    reduction of the result (min, max) is then the reduction over the whole grid, exactly,
+    and much cheaper: no fixed-base arm's M(q) reads the first joint, so a 6-joint arm's
+    117,649 points become 16,807."""
+    read = inputs_read(program)
+    return numeric(program)(_grid([a if k in read else a[:1] for k, a in enumerate(axes)]))
 
 
 def robot_ranges(robot, mass_matrix_program, gravity_program) -> RobotRanges:
-    q, k = joint_box_grid(robot)
+    axes, k = joint_box_axes(robot)
     n = robot.dof
-    M = numeric(mass_matrix_program)(q).reshape(-1, n, n)
+    M = over_grid(mass_matrix_program, axes).reshape(-1, n, n)
     g = inverse_diagonal(M)
-    gravity = np.abs(numeric(gravity_program)(q))
+    gravity = np.abs(over_grid(gravity_program, axes))
     return RobotRanges(g.min(axis=0), g.max(axis=0), np.diagonal(M, axis1=-2, axis2=-1).max(axis=0),
                        gravity.max(axis=0), k)
 
