@@ -145,7 +145,8 @@ def phases(robot_path: Path) -> None:
         return function
 
     stages = [(program, "cse", "the CSE (derive/codegen/cse.py)"), (pipeline, "lower", "lowering, besides the CSE"),
-              (pipeline, "model_and_base", "the model's sympy derivation and the base parameters"),
+              (pipeline, "dynamics_specs", "the model's sympy derivation"),
+              (pipeline, "identification_specs", "the regressor and the base parameters"),
               (gains, "robot_ranges", "robot-aware gains (numeric)"),
               (pipeline, "control_specs", "controller specs"),
               (c_backend, "function_context", "printing C"), (python_backend, "function_context", "printing Python"),

@@ -1,6 +1,7 @@
 """The whole pipeline for one robot: Robot -> Chain -> specs -> Programs -> files."""
 from __future__ import annotations
 
+import copy
 import functools
 import gc
 import math
@@ -25,7 +26,7 @@ from .mechanics.aerial_model import aerial_constants, aerial_specs
 from .mechanics.chain import chain_from_robot
 from .mechanics.dynamics import Dynamics
 from .mechanics.graph import Graph
-from .mechanics.model import model_and_base
+from .mechanics.model import dynamics_specs, identification_specs
 from .mechanics.regressor import BaseParameters, base_parameters_json
 
 # Default control period of the generated controllers: LADRC with omega_c = 1000 needs about
@@ -182,13 +183,13 @@ def torque_limits(robot: Robot) -> list[float]:
 @dataclass
 class _Symbolic:
     """The model derived symbolically, before any lowering: what the model's stage and the
-    controllers' stage both read, built once (before a worker process forks, run(jobs=2))."""
+    controllers' stage both read, built once (before a worker process forks, run(jobs=2)).
+    specs: the model's, without the identification's (_identified)."""
     chain: object
     graph: Graph
     sym: ControlSymbols
     dynamics: Dynamics
     specs: list
-    base: BaseParameters
     entries: list
 
 
@@ -197,9 +198,22 @@ def _symbolic(robot: Robot, controllers: Sequence[str] | None) -> _Symbolic:
     graph = Graph()
     sym = ControlSymbols(robot.dof)
     dynamics = Dynamics(graph, chain, sym.q)     # the model's and the controllers' (the same q)
-    specs, base = model_and_base(chain, graph, dynamics)
+    specs = dynamics_specs(chain, graph, dynamics)
     entries = registry.laws() if controllers is None else [registry.get(name) for name in controllers]
-    return _Symbolic(chain, graph, sym, dynamics, specs, base, entries)
+    return _Symbolic(chain, graph, sym, dynamics, specs, entries)
+
+
+def _identified(s: _Symbolic) -> tuple[list, BaseParameters, Graph]:
+    """Every model spec, the regressor's and the base parameters' added, the base parameters,
+    and the graph to lower the model's specs on: a copy of s.graph on which the regressor is
+    derived.  The controllers' graph (s.graph) so never holds the regressor's intermediates,
+    and is the same whether or not this ran first in this process (run(jobs=2) derives the
+    regressor in the worker, after the fork, while this process builds the laws)."""
+    graph = s.graph.copy()
+    dynamics = copy.copy(s.dynamics)     # its state (links, bodies, composites) is only read
+    dynamics.g = graph
+    specs, base = identification_specs(dynamics)
+    return s.specs + specs, base, graph
 
 
 def _wrapped_laws(robot: Robot, s: _Symbolic) -> list[tuple]:
@@ -250,13 +264,14 @@ def derive_all(robot: Robot, progress: Progress = lambda message: None,
     timings = {}
     start = time.perf_counter()
     s = _symbolic(robot, controllers)
+    specs, base, model_graph = _identified(s)
     wrapped = _wrapped_laws(robot, s)
     timings["derive"] = time.perf_counter() - start
-    programs = _lower_all(s.specs, s.graph, progress, timings)
+    programs = _lower_all(specs, model_graph, progress, timings)
     by_name = {p.spec.name: p for p in programs}
     ranges = _checked_ranges(robot, by_name["mass_matrix"], by_name["gravity_torque"], bool(wrapped),
                              progress, timings)
-    derived = Derived(programs, [], timings, [], base_parameters=s.base)
+    derived = Derived(programs, [], timings, [], base_parameters=base)
     if wrapped:
         _add_controllers(robot, s, wrapped, ranges, derived, progress)
     timings["total"] = time.perf_counter() - start
@@ -266,6 +281,13 @@ def derive_all(robot: Robot, progress: Progress = lambda message: None,
 def model_module(robot: Robot, programs, base: BaseParameters) -> Module:
     return Module(robot.name, "model", f"dynamics and kinematics of {robot.name}", tuple(programs), robot.dof,
                   constants=(("BASE_PARAMETERS", base.count), ("BASE_PARAMETER_NAMES", list(base.names))))
+
+
+def model_files(robot: Robot, programs, base: BaseParameters) -> dict[str, str | bytes]:
+    """The model module's files and <robot>_base_parameters.json."""
+    files = render_module(model_module(robot, programs, base), robot.source, robot.source_sha256)
+    files[f"{robot.name}_base_parameters.json"] = base_parameters_json(robot.name, base)
+    return files
 
 
 def control_module(robot: Robot, d: Derived) -> Module:
@@ -293,9 +315,9 @@ def run(robot: Robot, progress: Progress = lambda message: None,
     flight_control = flight.flight_module(robot, progress) if robot.platform is not None else None
 
     def files_of_this_process(d: Derived) -> dict:
-        """The controllers', the flight controller's and the base parameters' files."""
+        """The controllers' and the flight controller's files."""
         progress("writing code")
-        files = {f"{robot.name}_base_parameters.json": base_parameters_json(robot.name, d.base_parameters)}
+        files = {}
         for module in ([control_module(robot, d)] if d.laws else []) + ([flight_control] if flight_control else []):
             files.update(render_module(module, robot.source, robot.source_sha256))
         return files
@@ -306,14 +328,13 @@ def run(robot: Robot, progress: Progress = lambda message: None,
     else:
         d = derive_all(robot, progress, controllers)
         programs = d.programs
-        modules = [model_module(robot, programs, d.base_parameters)]
         if robot.platform is not None:   # the coupled model beside the fixed-base one
             aerial_programs = derive_aerial(robot, progress, d.timings)
             d.timings["total"] += d.timings["aerial_total"]
-            modules.append(aerial_module(robot, aerial_programs))
         files = files_of_this_process(d)
-        for module in modules:
-            files.update(render_module(module, robot.source, robot.source_sha256))
+        files.update(model_files(robot, programs, d.base_parameters))
+        if aerial_programs:
+            files.update(render_module(aerial_module(robot, aerial_programs), robot.source, robot.source_sha256))
     flight_programs = list(flight_control.programs) if flight_control is not None else []
     return Result(robot, programs, dict(sorted(files.items())), d.timings, d.control_programs, d.gain_sets,
                   d.input_gain_range, d.warnings, flight_programs, aerial_programs,
@@ -328,25 +349,27 @@ def can_fork() -> bool:
 
 def _model_stage(robot: Robot, s: _Symbolic, want_ranges: bool, progress: Progress, send) -> None:
     """The model's half of a derivation, given the symbolic model: lower mass_matrix and
-    gravity_torque, check M and send ("ranges", ranges, timings) for the gains; then lower the
-    rest, render the model's (and the coupled model's) files and send ("files", files,
-    timings, model counts, aerial counts).  Lowering reads only the definitions a function
-    needs, so it gives the same programs whether or not the laws were built on the graph."""
+    gravity_torque, check M and send ("ranges", ranges, timings) for the gains; then derive
+    the regressor and the base parameters (_identified), lower the rest, render the model's
+    (and the coupled model's) files and send ("files", files, timings, model counts, aerial
+    counts, base parameters).  Lowering reads only the definitions a function needs, so it
+    gives the same programs on any graph that holds them."""
     timings = {}
     first = [spec for spec in s.specs if spec.name in ("mass_matrix", "gravity_torque")]
     lowered = {p.spec.name: p for p in _lower_all(first, s.graph, progress, timings)}
     ranges = _checked_ranges(robot, lowered["mass_matrix"], lowered["gravity_torque"], want_ranges,
                              progress, timings)
     send(("ranges", ranges, dict(timings)))
-    rest = [spec for spec in s.specs if spec.name not in lowered]
-    lowered.update((p.spec.name, p) for p in _lower_all(rest, s.graph, progress, timings))
-    programs = [lowered[spec.name] for spec in s.specs]
-    files = render_module(model_module(robot, programs, s.base), robot.source, robot.source_sha256)
+    specs, base, graph = _identified(s)
+    rest = [spec for spec in specs if spec.name not in lowered]
+    lowered.update((p.spec.name, p) for p in _lower_all(rest, graph, progress, timings))
+    programs = [lowered[spec.name] for spec in specs]
+    files = model_files(robot, programs, base)
     aerial = []
     if robot.platform is not None:
         aerial = derive_aerial(robot, progress, timings)
         files.update(render_module(aerial_module(robot, aerial), robot.source, robot.source_sha256))
-    send(("files", files, timings, _operation_counts(programs), _operation_counts(aerial, "aerial ")))
+    send(("files", files, timings, _operation_counts(programs), _operation_counts(aerial, "aerial "), base))
 
 
 def _serve(stage, connection) -> None:
@@ -392,12 +415,12 @@ def _derive_forked(robot: Robot, progress: Progress, controllers, files_of_this_
         timings["derive"] = time.perf_counter() - start
         _, ranges, stage_timings = message("ranges")
         timings.update(stage_timings)
-        derived = Derived([], [], timings, [], base_parameters=s.base)
+        derived = Derived([], [], timings, [])
         if wrapped:
             _add_controllers(robot, s, wrapped, ranges, derived, progress)
         files = files_of_this_process(derived)
-        _, model_files, stage_timings, model_counts, aerial_counts = message("files")
-        files.update(model_files)
+        _, worker_files, stage_timings, model_counts, aerial_counts, derived.base_parameters = message("files")
+        files.update(worker_files)
         timings.update((k, v) for k, v in stage_timings.items() if k != "gains")
     finally:
         if worker.is_alive():

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 import yaml
 from talon_robotics.derive import pipeline
+from talon_robotics.derive.codegen.program import lower
 from talon_robotics.derive.input.robot import RobotFileError, load_robot
 
 
@@ -98,6 +99,27 @@ def test_two_jobs_write_what_one_writes():
     of `derive`), gains and warnings, the model's programs staying in the worker."""
     _, two = _same_run(load_robot(ROBOTS / "paper_arm.yaml"))
     assert {"gains", "mass_matrix", "computed_torque_step", "total"} <= set(two.seconds)
+
+
+@needs_fork
+def test_two_jobs_write_what_one_writes_where_the_regressor_would_renumber_the_laws():
+    """A 6-joint arm, whose controllers' files would change if the laws' graph held the
+    regressor's intermediates (numbered before theirs): both ways derive the regressor on a
+    copy of the model's graph (pipeline._identified), after the fork in the worker."""
+    _same_run(load_robot(Path(__file__).resolve().parent / "robots" / "chain6_modified.yaml"))
+
+
+def test_the_regressor_is_derived_on_a_copy_of_the_model_s_graph():
+    """_identified leaves the controllers' graph as it was; the copy holds every definition
+    the model's specs read, so all of them lower on it."""
+    robot = load_robot(ROBOTS / "paper_arm.yaml")
+    s = pipeline._symbolic(robot, ())
+    before = dict(s.graph.definitions)
+    specs, base, graph = pipeline._identified(s)
+    assert s.graph.definitions == before and len(graph.definitions) > len(before)
+    assert all(graph.definitions[symbol] == expr for symbol, expr in before.items())
+    assert [spec.name for spec in specs][-2:] == ["regressor", "base_parameters"] and base.count == len(base.names)
+    assert [lower(spec, graph).spec.name for spec in specs] == [spec.name for spec in specs]
 
 
 @needs_fork

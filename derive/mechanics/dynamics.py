@@ -88,6 +88,25 @@ def body_in_joint_frame(joint: Joint) -> Inertia:
     return inertia if joint.after.is_identity else inertia_through(joint.after, inertia)
 
 
+def grouped_bodies(bodies: list[Inertia], links: list[JointLink]) -> tuple[list[Inertia], Inertia]:
+    """Each body (in its joint frame) with its joint-invariant part moved to the parent, tip
+    to base; what reaches the base (link 1's part, in the base frame) is returned apart: a
+    fixed base drops it, a floating base must add it to its own body.  Zero mass, h_z and
+    I_yy per link make every recursion cheaper (parents are dense anyway).  M(q) and the
+    potential are unchanged, hence so are C (its Christoffel symbols come from M alone) and
+    G; the Pinocchio tests check all four.  Behind a prismatic joint the link never turns
+    relative to its parent, so its whole rotational inertia moves (Khalil's rule for
+    prismatic joints: XX..ZZ to the parent; with zero mass and first moment it is the same
+    about every point); m and h stay.  Only the links' constant transforms P are read."""
+    grouped, carried = [None] * len(bodies), None
+    for i in reversed(range(len(bodies))):
+        body = bodies[i] if carried is None else plain_sum(bodies[i], carried)
+        split = split_rotational if links[i].prismatic else split_axisymmetric
+        grouped[i], moved = split(body)
+        carried = inertia_through(links[i].P, moved)
+    return grouped, carried
+
+
 # ---- the model ----------------------------------------------------------------------------
 
 class Dynamics:
@@ -106,24 +125,7 @@ class Dynamics:
                              for sc in trig]
         self.bodies = [body_in_joint_frame(joint) for joint in chain.joints]
         self._composites = None
-        self.grouped, self.base_part = self._grouped_bodies()
-
-    def _grouped_bodies(self) -> tuple[list[Inertia], Inertia]:
-        """Each body with its joint-invariant part moved to the parent, tip to base; what
-        reaches the base (link 1's part, in the base frame) is returned apart: a fixed base
-        drops it, a floating base must add it to its own body.  Zero mass, h_z and I_yy per link make every recursion cheaper (parents
-        are dense anyway).  M(q) and the potential are unchanged, hence so are C (its
-        Christoffel symbols come from M alone) and G; the Pinocchio tests check all four.
-        Behind a prismatic joint the link never turns relative to its parent, so its whole
-        rotational inertia moves (Khalil's rule for prismatic joints: XX..ZZ to the parent;
-        with zero mass and first moment it is the same about every point); m and h stay."""
-        grouped, carried = [None] * self.n, None
-        for i in reversed(range(self.n)):
-            body = self.bodies[i] if carried is None else plain_sum(self.bodies[i], carried)
-            split = split_rotational if self.links[i].prismatic else split_axisymmetric
-            grouped[i], moved = split(body)
-            carried = inertia_through(self.links[i].P, moved)
-        return grouped, carried
+        self.grouped, self.base_part = grouped_bodies(self.bodies, self.links)
 
     # elementary moves between joint frames, each result bound in the graph
     def to_child(self, i, w, v):

@@ -42,6 +42,14 @@ class Graph:
         self._by_expression[expr] = symbol
         return symbol
 
+    def copy(self) -> Graph:
+        """A graph with these definitions that grows apart from this one: what each adds is
+        numbered from the same count, as if it alone had been built on this one."""
+        graph = Graph(self.prefix)
+        graph.definitions = dict(self.definitions)
+        graph._by_expression = dict(self._by_expression)
+        return graph
+
     def vec(self, entries) -> list:
         return [self.let(e) for e in entries]
 

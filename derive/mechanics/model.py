@@ -9,7 +9,13 @@ from .dynamics import Dynamics
 from .graph import Graph
 from .kinematics import end_effector_pose, jacobian, joint_symbols
 from .planar_ik import is_planar_2r, planar_2r_inverse_kinematics
-from .regressor import BaseParameters, base_parameters, describe, grouped_columns, regressor_rows
+from .regressor import (
+    BaseParameters,
+    base_parameters,
+    describe,
+    grouped_columns,
+    regressor_rows,
+)
 
 
 def _flat(matrix) -> tuple:
@@ -24,13 +30,26 @@ def model_and_base(chain: Chain, graph: Graph, dyn: Dynamics | None = None) -> t
     """The model's specs and the base parameters its regressor is written in; dyn: the chain's
     Dynamics on this graph at joint_symbols(n, "q"), if the caller has made it (the controllers
     reuse what the model derived)."""
-    n = chain.dof
+    dyn = dyn or Dynamics(graph, chain, joint_symbols(chain.dof, "q"))
+    specs = dynamics_specs(chain, graph, dyn)      # first: the graph numbers their intermediates first
+    identification, base = identification_specs(dyn)
+    return specs + identification, base
+
+
+def _arguments(n: int) -> tuple[Argument, Argument, Argument, Argument]:
     q, dq, ddq, tau = (joint_symbols(n, name) for name in ("q", "dq", "ddq", "tau"))
-    arg_q = Argument("q", (n,), "joint angles [rad]", tuple(q))
-    arg_dq = Argument("dq", (n,), "joint velocities [rad/s]", tuple(dq))
-    arg_ddq = Argument("ddq", (n,), "joint accelerations [rad/s^2]", tuple(ddq))
-    arg_tau = Argument("tau", (n,), "joint torques [N m]", tuple(tau))
-    dyn = dyn or Dynamics(graph, chain, q)
+    return (Argument("q", (n,), "joint angles [rad]", tuple(q)),
+            Argument("dq", (n,), "joint velocities [rad/s]", tuple(dq)),
+            Argument("ddq", (n,), "joint accelerations [rad/s^2]", tuple(ddq)),
+            Argument("tau", (n,), "joint torques [N m]", tuple(tau)))
+
+
+def dynamics_specs(chain: Chain, graph: Graph, dyn: Dynamics) -> list[FunctionSpec]:
+    """The model's specs before the identification's (model_and_base): dynamics, kinematics
+    and a planar 2R arm's inverse kinematics; dyn on this graph at joint_symbols(n, "q")."""
+    n = chain.dof
+    arg_q, arg_dq, arg_ddq, arg_tau = _arguments(n)
+    q, dq, ddq, tau = (a.symbols for a in (arg_q, arg_dq, arg_ddq, arg_tau))
 
     def out(doc, shape, exprs):
         return (Argument("out", shape, doc, expressions=tuple(exprs)),)
@@ -58,11 +77,13 @@ def model_and_base(chain: Chain, graph: Graph, dyn: Dynamics | None = None) -> t
     ]
     if is_planar_2r(chain):
         specs.append(_inverse_kinematics_spec(chain))
-    identification, base = _identification_specs(dyn, arg_q, arg_dq, arg_ddq)
-    return specs + identification, base
+    return specs
 
 
-def _identification_specs(dyn: Dynamics, arg_q, arg_dq, arg_ddq) -> tuple[list[FunctionSpec], BaseParameters]:
+def identification_specs(dyn: Dynamics) -> tuple[list[FunctionSpec], BaseParameters]:
+    """The regressor's and the base parameters' specs (the model's last two), derived on
+    dyn's graph, and the base parameters."""
+    arg_q, arg_dq, arg_ddq, _ = _arguments(dyn.n)
     q, dq, ddq = arg_q.symbols, arg_dq.symbols, arg_ddq.symbols
     columns = grouped_columns(dyn, dq, ddq)
     kept, base = base_parameters(dyn, columns, q, dq, ddq)

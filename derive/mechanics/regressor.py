@@ -4,7 +4,7 @@ viscous and one Coulomb coefficient per joint.
 
 The route (Gautier & Khalil 1990; Khalil & Dombre 2002, ch. 12):
 
-1. Khalil's grouping is already applied by :class:`Dynamics` (``_grouped_bodies``): each
+1. Khalil's grouping is already applied by :class:`Dynamics` (``grouped_bodies``): each
    revolute link keeps 7 grouped parameters (XXR = XX - YY, XY, XZ, YZ, ZZ, MX, MY in its joint
    frame, its own and what its children moved onto it), a prismatic link 4 (MX, MY, MZ, M).
    The inverse dynamics are linear in them, so column k of the grouped regressor is the RNEA
@@ -34,14 +34,14 @@ import numpy as np
 import sympy as sp
 
 from ..codegen.program import _needed_definitions
-from .chain import Body, Chain
-from .dynamics import Dynamics
+from .chain import Body
+from .dynamics import Dynamics, body_in_joint_frame, grouped_bodies
 from .graph import Graph
 from .spatial import Inertia
 
 #: Khalil's order of the standard parameters of one link.
 STANDARD = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
-#: The grouped parameters a link keeps (dynamics._grouped_bodies), in Khalil's order; "R":
+#: The grouped parameters a link keeps (dynamics.grouped_bodies), in Khalil's order; "R":
 #: regrouped (its own value plus what its children moved onto it, and later dropped columns).
 REVOLUTE_SLOTS = ("XXR", "XYR", "XZR", "YZR", "ZZR", "MXR", "MYR")
 PRISMATIC_SLOTS = ("MXR", "MYR", "MZR", "MR")
@@ -217,17 +217,18 @@ def exact_coefficients(evaluate: _Evaluator, inputs, columns, states, n: int, ke
         return solutions
 
 
-def symbolic_grouping(chain: Chain, q) -> tuple[list, list[sp.Symbol]]:
+def symbolic_grouping(dyn: Dynamics) -> tuple[list, list[sp.Symbol]]:
     """Every grouped slot (grouped_slots' order) as a linear form of the standard parameters:
-    the chain's bodies replaced by symbols XXi..Mi, grouped as the dynamics group them."""
-    symbols, joints = [], []
-    for i, joint in enumerate(chain.joints):
+    the chain's bodies replaced by symbols XXi..Mi, grouped as the dynamics group them (on
+    dyn's links: the grouping reads only their constant transforms, not the bodies)."""
+    symbols, bodies = [], []
+    for i, joint in enumerate(dyn.chain.joints):
         s = dict(zip(STANDARD, sp.symbols(" ".join(f"{p}{i + 1}" for p in STANDARD), real=True)))
         symbols += list(s.values())
         inertia = ((s["XX"], s["XY"], s["XZ"]), (s["XY"], s["YY"], s["YZ"]), (s["XZ"], s["YZ"], s["ZZ"]))
-        joints.append(replace(joint, body=Body(s["M"], (s["MX"], s["MY"], s["MZ"]), inertia)))
-    dyn = Dynamics(Graph("s"), replace(chain, joints=tuple(joints)), q)
-    forms = [sp.expand(slot_value(dyn.grouped[i], slot)) for i, slot in grouped_slots(dyn)]
+        bodies.append(body_in_joint_frame(replace(joint, body=Body(s["M"], (s["MX"], s["MY"], s["MZ"]), inertia))))
+    grouped, _ = grouped_bodies(bodies, dyn.links)
+    forms = [sp.expand(slot_value(grouped[i], slot)) for i, slot in grouped_slots(dyn)]
     return forms, symbols
 
 
@@ -249,7 +250,7 @@ def base_parameters(dyn: Dynamics, columns: list[list], q, dq, ddq) -> tuple[lis
     K = exact_coefficients(evaluate, inputs, columns, states[:len(kept) // n + 3], n, kept, nonzero) \
         if nonzero else []
     grouped_values = [slot_value(dyn.grouped[i], slot) for i, slot in slots]
-    forms, symbols = symbolic_grouping(dyn.chain, q)
+    forms, symbols = symbolic_grouping(dyn)
     values, forms_out = [grouped_values[k] for k in kept], [forms[k] for k in kept]
     for d, coefficients in zip(nonzero, K):
         for position, c in enumerate(coefficients):
