@@ -26,6 +26,7 @@ from sympy.core.facts import FactKB
 from sympy.core.function import Derivative, Function
 from sympy.core.parameters import global_parameters
 from sympy.core.sorting import default_sort_key
+from sympy.functions.elementary.piecewise import _canonical_coeff
 from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.precedence import precedence as sympy_precedence
 
@@ -393,3 +394,18 @@ def memoised_facts():
         yield
     finally:
         FactKB.deduce_all_facts = _deduce_all_facts
+
+
+def canonical_condition(relation):
+    """What Piecewise makes of a relational condition (sympy 1.14's _canonical_coeff: the
+    canonical form, then the left side's number and coefficient moved to the right side,
+    -2 x + 1 < 0 as x > 1/2), built unevaluated.  tests/test_canonical.py compares saturate with
+    sympy's on every saturation the laws of two arms make, and the lowering's Piecewise
+    (codegen.program._as_built) with sympy's on every one two arms' lowering builds."""
+    relation = relation.canonical
+    if not relation.is_Relational or relation.rhs.is_Boolean or not isinstance(relation.lhs, sp.Expr):
+        return _canonical_coeff(relation)
+    b, rest = relation.lhs.as_coeff_Add(rational=True)
+    m, lhs = rest.as_coeff_Mul(rational=True)
+    rhs = (relation.rhs - b) / m
+    return (relation.reversed.func if m < 0 else relation.func)(lhs, rhs, evaluate=False)

@@ -206,16 +206,26 @@ def test_crafted_expressions_print_as_sympy_prints_them(expr, monkeypatch):
 
 
 def test_the_lowerings_unevaluated_constructions_are_what_evaluation_builds(monkeypatch):
-    """The lowering builds Min, Max and inequalities of expressions unevaluated
-    (program._as_built): on every one it builds for the paper arm with every controller and a
-    prismatic arm's model, sympy's evaluation (with neither shortcut installed) gives the same
-    expression, argument order included."""
+    """The lowering builds Min, Max and inequalities of expressions unevaluated, and its
+    Piecewise by a shortcut of their evaluation (program._as_built): on every one it builds
+    for the paper arm with every controller and a prismatic arm's model, sympy's evaluation
+    (with no shortcut installed) gives the same expression, argument order included.  Most
+    Piecewise take the shortcut, not sympy's evaluation."""
     import contextlib
 
     from sympy.core.relational import _Inequality
     from sympy.functions.elementary.miscellaneous import MinMaxBase
     from talon_robotics.derive.codegen import program
-    bases = (MinMaxBase, _Inequality)
+    bases = (MinMaxBase, _Inequality, sp.Piecewise)
+    evaluated = []
+    shortcut_of = program._piecewise_rebuilt
+
+    def counted(new):
+        def counting(cls, *args, **options):
+            evaluated.append(cls)
+            return new(cls, *args, **options)
+        return shortcut_of(counting)
+    monkeypatch.setattr(program, "_piecewise_rebuilt", counted)
     sympys = {base: base.__dict__["__new__"] for base in bases}
     checked = dict.fromkeys(bases, 0)
     as_built = program._as_built
@@ -250,8 +260,37 @@ def test_the_lowerings_unevaluated_constructions_are_what_evaluation_builds(monk
     monkeypatch.setattr(program, "_as_built", as_built_and_compared)
     pipeline.derive_all(load_robot(ROOT / "derive" / "input" / "robots" / "paper_arm.yaml"))
     pipeline.derive_all(load_robot(ROOT / "tests" / "robots_prismatic" / "rpr_standard.yaml"), controllers=())
-    assert checked[MinMaxBase] > 10 and checked[_Inequality] > 200, checked
-    assert MinMaxBase.__dict__["__new__"] is sympys[MinMaxBase] and _Inequality.__dict__["__new__"] is sympys[_Inequality]
+    assert checked[MinMaxBase] > 10 and checked[_Inequality] > 150 and checked[sp.Piecewise] > 100, checked
+    assert len(evaluated) < checked[sp.Piecewise] / 2, (len(evaluated), checked)
+    assert all(base.__dict__["__new__"] is sympys[base] for base in bases)
+
+
+def _crafted_piecewise():
+    from talon_robotics.derive.control.law import IsFinite
+    a, b, c, s = sp.symbols("a b c s", real=True)
+    finite = sp.And(IsFinite(x), IsFinite(y))
+    return [
+        [(a, x > 1), (b, True)], [(a, -2 * x + 1 < 0), (b, True)], [(a, y > 2 * x), (b, x * y <= 3), (c, True)],
+        [(a, s), (b, True)], [(a, finite), (b, True)], [(a, sp.Or(x > 1, y <= 2 * x)), (b, True)],
+        [(a, sp.Or(s, -x < 2)), (b, True)], [(a, x > 1), (b, x > 1), (c, True)],
+        [(a, x > 1), (b, x <= 1), (c, True)], [(a, x > 1), (a, y > 2), (c, True)],
+        [(sp.Piecewise((a, x > 1), (b, True)), x > 1), (c, True)], [(a, sp.And(s, x > 1)), (b, True)],
+        [(a, sp.And(s, -2 * x + 1 < 0)), (b, True)],
+        [(a, x > 1), (b, False), (c, True)], [(a, True)], [(a, x > 1)], [(a, x > 1), (b, True), (c, y > 1)],
+        [(a, 2 * y - 4 >= 0), (b, -y - 1 > x), (c, True)], [(a, sp.Or(x > 1, x <= 1)), (b, True)],
+    ]
+
+
+@pytest.mark.parametrize("args", _crafted_piecewise(), ids=str)
+def test_a_crafted_piecewise_is_built_while_lowering_as_sympy_evaluates_it(args):
+    """program._as_built's Piecewise shortcut against sympy's evaluation on crafted
+    conditions: the canonical forms it makes itself, and the repeats, contradictions, equal
+    neighbours, nested Piecewise and conjunctions of relationals it leaves to sympy."""
+    from talon_robotics.derive.codegen import program
+    reference = sp.Piecewise(*args)
+    with program._as_built():
+        built = sp.Piecewise(*args)
+    assert built == reference and getattr(built, "args", ()) == getattr(reference, "args", ())
 
 
 def _sympy_saturation(tau, limit):
@@ -286,14 +325,14 @@ def test_every_saturation_the_laws_build_is_sympys(monkeypatch):
 
 
 def test_a_canonical_condition_is_sympys_where_sympy_cannot_decide_it():
-    """law._canonical_condition against sympy's piecewise._canonical_coeff on relationals of
+    """canonical.canonical_condition against sympy's piecewise._canonical_coeff on relationals of
     crafted sides: the same relational, argument order included, wherever sympy leaves it
     undecided; where sympy decides it (the sides cancel, as in 2 L - x >= -x - 1), it is a
     relational of the same truth value."""
     import itertools
 
     from sympy.functions.elementary.piecewise import _canonical_coeff
-    from talon_robotics.derive.control.law import _canonical_condition
+    from talon_robotics.derive.canonical import canonical_condition
     limit = sp.Symbol("tau_max", positive=True)
     sides = [1 - 2 * x, -2 * x, 2 * x + 1, -x - 1, x, -y, -2 * y + 3, sp.Integer(3), -sp.Rational(1, 2),
              limit, -limit, 2 * limit - x, x * y - 2, -3 * x * y]
@@ -303,7 +342,7 @@ def test_a_canonical_condition_is_sympys_where_sympy_cannot_decide_it():
             continue
         for relation in (sp.Ge, sp.Gt, sp.Le, sp.Lt):
             given = relation(lhs, rhs, evaluate=False)     # as saturate gives Piecewise its conditions
-            ours, sympys = _canonical_condition(given), _canonical_coeff(given)
+            ours, sympys = canonical_condition(given), _canonical_coeff(given)
             if isinstance(sympys, sp.logic.boolalg.BooleanAtom):
                 point = {x: 0.3, y: -1.7, limit: 2.5}
                 assert bool(ours.subs(point)) == bool(sympys), (lhs, rhs, relation)

@@ -15,10 +15,13 @@ from dataclasses import dataclass
 from functools import cache, cached_property, lru_cache
 
 import sympy as sp
+from sympy.core.basic import Basic
+from sympy.core.containers import Tuple
 from sympy.core.relational import _Inequality
 from sympy.functions.elementary.miscellaneous import MinMaxBase
+from sympy.functions.elementary.piecewise import ExprCondPair, Piecewise
 
-from ..canonical import in_flatten_order, ordered
+from ..canonical import canonical_condition, in_flatten_order, ordered
 from ..mechanics.graph import Graph
 from .cse import cse
 
@@ -209,12 +212,77 @@ def _as_built():
     evaluation.  The classes are patched process-wide while a lowering runs: sympy used from
     another thread meanwhile would build its Min, Max and inequalities unevaluated too."""
     built, inequality = MinMaxBase.__dict__["__new__"], _Inequality.__dict__["__new__"]
+    piecewise = Piecewise.__dict__["__new__"]
     MinMaxBase.__new__ = staticmethod(lambda cls, *args, **options: built.__func__(cls, *args, **{**options, "evaluate": False}))
     _Inequality.__new__ = staticmethod(_symbolic_unevaluated(inequality.__func__))
+    Piecewise.__new__ = staticmethod(_piecewise_rebuilt(piecewise.__func__))
     try:
         yield
     finally:
-        MinMaxBase.__new__, _Inequality.__new__ = built, inequality
+        MinMaxBase.__new__, _Inequality.__new__, Piecewise.__new__ = built, inequality, piecewise
+
+
+def _piecewise_rebuilt(new):
+    """Piecewise.__new__ while lowering: a Piecewise of the laws rebuilt with some subterms
+    named (the CSE) or symbols renamed is evaluated as sympy's Piecewise.eval would, without
+    its walk of every condition and the comparisons that walk makes.
+
+    Evaluation puts every relational of a condition in canonical form (canonical_condition:
+    naming a side as a symbol can turn it round, a > t5 into t5 < a), then drops conditions
+    that repeat or contradict earlier ones and merges neighbours with the same value.  The
+    laws' Piecewise were evaluated (or built canonical, law.saturate) over the graph's
+    symbols, and naming distinct subterms by distinct symbols can make no two of their
+    conditions or values equal, so only the canonical form can change.  This path takes a
+    Piecewise whose conditions are relationals, disjunctions of relationals, conditions
+    without relationals (a symbol the CSE named, IsFinite(q0), conjunctions of those) or
+    True, and whose values hold no Piecewise at their top; it builds the canonical
+    conditions, checks that no condition repeats, contradicts an earlier one or shares its
+    neighbour's value, and builds the result unevaluated.  Any other Piecewise, and any that
+    fails a check, goes to sympy's evaluation.  The relationals inside a side are left as
+    they are: the lowering rebuilds from the leaves up, so they are in canonical form
+    already.  tests/test_canonical.py compares every Piecewise two arms' lowering builds
+    with sympy's evaluation."""
+    def built(cls, *args, **options):
+        if options:
+            return new(cls, *args, **options)
+        pairs, seen = [], set()
+        for arg in args:
+            pair = ExprCondPair(*getattr(arg, "args", arg))      # as Piecewise.__new__ makes it
+            expr, cond = pair.args
+            if cond is sp.false:        # dropped before any evaluation
+                continue
+            if cond.is_Relational:
+                cond = canonical_condition(cond)
+                if not cond.is_Relational or cond.negated.canonical in seen:
+                    return new(cls, *args)
+                pair = Tuple.__new__(ExprCondPair, expr, cond)
+            elif isinstance(cond, sp.Or) and all(c.is_Relational or _without_relationals(c) for c in cond.args):
+                # evaluated, as the walk that puts its relationals in canonical form rebuilds it
+                cond = sp.Or(*[canonical_condition(c) if c.is_Relational else c for c in cond.args])
+                if not isinstance(cond, sp.Or):
+                    return new(cls, *args)
+                pair = Tuple.__new__(ExprCondPair, expr, cond)
+            elif not _without_relationals(cond):
+                return new(cls, *args)
+            if isinstance(expr, Piecewise) or cond in seen or (pairs and pairs[-1].expr == expr):
+                return new(cls, *args)
+            seen.add(cond)
+            pairs.append(pair)
+            if cond is sp.true:
+                break
+        if len(pairs) < 2:
+            return new(cls, *args)
+        return Basic.__new__(cls, *pairs)
+    return built
+
+
+def _without_relationals(condition) -> bool:
+    """True, a symbol (a condition the CSE named), or a conjunction of such and of
+    functions of atoms that are not relationals (IsFinite(q0)): nothing the evaluation of a
+    Piecewise would put in canonical form."""
+    def plain(c):
+        return c.is_Atom or not c.is_Relational and all(a.is_Atom for a in c.args)
+    return plain(condition) if not isinstance(condition, sp.And) else all(plain(c) for c in condition.args)
 
 
 def _symbolic_unevaluated(new):

@@ -20,6 +20,7 @@ import sympy as sp
 from sympy.logic.boolalg import BooleanFunction
 
 from ...domains import NON_NEGATIVE, POSITIVE, SWITCH, Domain, between  # noqa: F401 (the laws' import)
+from ..canonical import canonical_condition
 
 
 class IsFinite(BooleanFunction):
@@ -197,29 +198,16 @@ def saturate(tau, limit):
     rewrites a Piecewise inside a conjunction into ITE, which CasADi cannot translate.
 
     The conditions are in the canonical form sympy's Piecewise gives them, built without
-    evaluation (_canonical_condition): evaluating a relational on a whole torque expression
-    asks the assumption system about all of it (a third of the laws' derivation), and for a
-    law whose torque depends on its inputs it cannot decide it anyway.  (Were the torque a
+    evaluation (canonical.canonical_condition): evaluating a relational on a whole torque
+    expression asks the assumption system about all of it (a third of the laws' derivation),
+    and for a law whose torque depends on its inputs it cannot decide it anyway.  (Were the torque a
     constant that sympy could compare with the limit, the branch would stay, and be correct.)
     The three branches hold three different values, so Piecewise's evaluation would merge
     or drop none of them."""
-    return sp.Piecewise((limit, _canonical_condition(sp.Ge(tau, limit, evaluate=False))),
-                        (tau, _canonical_condition(sp.Gt(tau, -limit, evaluate=False))),
+    return sp.Piecewise((limit, canonical_condition(sp.Ge(tau, limit, evaluate=False))),
+                        (tau, canonical_condition(sp.Gt(tau, -limit, evaluate=False))),
                         (-limit, True), evaluate=False)
 
-
-def _canonical_condition(relation):
-    """What Piecewise makes of a relational condition (sympy 1.14's _canonical_coeff: the
-    canonical form, then the left side's number and coefficient moved to the right side,
-    -2 x + 1 < 0 as x > 1/2), built unevaluated.  tests/test_canonical.py compares saturate with
-    sympy's on every saturation the laws of two arms make."""
-    relation = relation.canonical
-    if not relation.is_Relational or relation.rhs.is_Boolean or not isinstance(relation.lhs, sp.Expr):
-        return sp.functions.elementary.piecewise._canonical_coeff(relation)
-    b, rest = relation.lhs.as_coeff_Add(rational=True)
-    m, lhs = rest.as_coeff_Mul(rational=True)
-    rhs = (relation.rhs - b) / m
-    return (relation.reversed.func if m < 0 else relation.func)(lhs, rhs, evaluate=False)
 
 
 def wrap_law(law: ControlLaw, sym: ControlSymbols, torque_limits, default_dt: float) -> ControlLaw:
