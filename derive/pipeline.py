@@ -347,23 +347,15 @@ def can_fork() -> bool:
     return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
 
 
-def _model_stage(robot: Robot, s: _Symbolic, want_ranges: bool, progress: Progress, send) -> None:
-    """The model's half of a derivation, given the symbolic model: lower mass_matrix and
-    gravity_torque, check M and send ("ranges", ranges, timings) for the gains; then derive
-    the regressor and the base parameters (_identified), lower the rest, render the model's
-    (and the coupled model's) files and send ("files", files, timings, model counts, aerial
+def _model_stage(robot: Robot, s: _Symbolic, progress: Progress, send) -> None:
+    """The model's half of a derivation, given the symbolic model: derive the regressor and
+    the base parameters (_identified), lower every model function, render the model's (and
+    the coupled model's) files and send ("files", files, timings, model counts, aerial
     counts, base parameters).  Lowering reads only the definitions a function needs, so it
     gives the same programs on any graph that holds them."""
     timings = {}
-    first = [spec for spec in s.specs if spec.name in ("mass_matrix", "gravity_torque")]
-    lowered = {p.spec.name: p for p in _lower_all(first, s.graph, progress, timings)}
-    ranges = _checked_ranges(robot, lowered["mass_matrix"], lowered["gravity_torque"], want_ranges,
-                             progress, timings)
-    send(("ranges", ranges, dict(timings)))
     specs, base, graph = _identified(s)
-    rest = [spec for spec in specs if spec.name not in lowered]
-    lowered.update((p.spec.name, p) for p in _lower_all(rest, graph, progress, timings))
-    programs = [lowered[spec.name] for spec in specs]
+    programs = _lower_all(specs, graph, progress, timings)
     files = model_files(robot, programs, base)
     aerial = []
     if robot.platform is not None:
@@ -384,42 +376,47 @@ def _serve(stage, connection) -> None:
 
 def _derive_forked(robot: Robot, progress: Progress, controllers, files_of_this_process):
     """derive_all and every file, the model's half in a forked worker (_model_stage) while
-    this process builds the laws, their gains and their programs, and renders its own files
-    (files_of_this_process(derived)) before it waits for the worker's.  Should the worker
-    fail (or die), its half runs again here, so that its error is raised as derive_all's."""
+    this process checks M, takes the gains' ranges (lowering mass_matrix and gravity_torque
+    for them, as the worker does again for the model's files: a few hundredths of a second
+    that keep the two halves even), builds the laws and their programs, and renders its own
+    files (files_of_this_process(derived)) before it waits for the worker's.  Should the
+    worker fail (or die), its half runs again here, so that its error is raised as
+    derive_all's."""
     timings = {}
     start = time.perf_counter()
     s = _symbolic(robot, controllers)
-    stage = functools.partial(_model_stage, robot, s, bool(s.entries))
+    stage = functools.partial(_model_stage, robot, s)
     context = multiprocessing.get_context("fork")
     receive, send = context.Pipe(duplex=False)
     worker = context.Process(target=_serve, args=(functools.partial(stage, progress), send), daemon=True)
     worker.start()
     send.close()
-    inline = []     # the stage's messages when it ran here
 
-    def message(kind: str):
-        if not inline:
-            try:
-                received = receive.recv()
-            except EOFError:
-                received = ("error", "the worker ended without a message")
-            if received[0] != "error":
-                return received
-            worker.kill()
-            stage(lambda message: None, inline.append)      # raises the worker's error here
-        return next(m for m in inline if m[0] == kind)
+    def worker_result():
+        try:
+            received = receive.recv()
+        except EOFError:
+            received = ("error", "the worker ended without a message")
+        if received[0] != "error":
+            return received
+        worker.kill()
+        inline = []
+        stage(lambda message: None, inline.append)      # raises the worker's error here
+        return inline[0]
 
     try:
+        wanted = ("mass_matrix", "gravity_torque") if s.entries else ("mass_matrix",)
+        lowered = {p.spec.name: p for p in _lower_all([spec for spec in s.specs if spec.name in wanted],
+                                                      s.graph, lambda message: None, {})}
+        ranges = _checked_ranges(robot, lowered["mass_matrix"], lowered.get("gravity_torque"), bool(s.entries),
+                                 progress, timings)
         wrapped = _wrapped_laws(robot, s)
         timings["derive"] = time.perf_counter() - start
-        _, ranges, stage_timings = message("ranges")
-        timings.update(stage_timings)
         derived = Derived([], [], timings, [])
         if wrapped:
             _add_controllers(robot, s, wrapped, ranges, derived, progress)
         files = files_of_this_process(derived)
-        _, worker_files, stage_timings, model_counts, aerial_counts, derived.base_parameters = message("files")
+        _, worker_files, stage_timings, model_counts, aerial_counts, derived.base_parameters = worker_result()
         files.update(worker_files)
         timings.update((k, v) for k, v in stage_timings.items() if k != "gains")
     finally:

@@ -131,9 +131,9 @@ def test_two_jobs_write_the_flight_controller_and_the_coupled_model_too():
 
 
 @needs_fork
-def test_a_failing_worker_s_error_is_raised_here(tmp_path):
-    """M(q) singular: check_mass_matrix fails in the worker; the parent redoes its half and
-    raises the same one-line RobotFileError."""
+def test_a_singular_mass_matrix_is_the_same_error_with_two_jobs(tmp_path):
+    """M(q) singular: check_mass_matrix (in this process, before the laws) raises the same
+    one-line RobotFileError as with one process."""
     data = yaml.safe_load((ROBOTS / "paper_arm.yaml").read_text())
     data["joints"][1].update(mass=0.0, com=[0, 0, 0], inertia=[0, 0, 0, 0, 0, 0])
     data.pop("payload", None)
@@ -143,6 +143,21 @@ def test_a_failing_worker_s_error_is_raised_here(tmp_path):
         pipeline.run(load_robot(path))
     with pytest.raises(RobotFileError) as forked:
         pipeline.run(load_robot(path), jobs=2)
+    assert str(forked.value) == str(serial.value)
+
+
+@needs_fork
+def test_a_failing_worker_s_error_is_raised_here(monkeypatch):
+    """The model's files fail to render (in the worker): this process redoes the worker's
+    half and raises the same error as with one process."""
+    def failing(robot, programs, base):
+        raise RobotFileError(robot.source, "joints", f"cannot render {len(programs)} programs")
+    monkeypatch.setattr(pipeline, "model_files", failing)
+    robot = load_robot(ROBOTS / "paper_arm.yaml")
+    with pytest.raises(RobotFileError, match="cannot render") as serial:
+        pipeline.run(robot, controllers=("pd_gravity",))
+    with pytest.raises(RobotFileError) as forked:
+        pipeline.run(robot, jobs=2, controllers=("pd_gravity",))
     assert str(forked.value) == str(serial.value)
 
 
