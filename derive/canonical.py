@@ -401,7 +401,7 @@ def canonical_condition(relation):
     canonical form, then the left side's number and coefficient moved to the right side,
     -2 x + 1 < 0 as x > 1/2), built unevaluated.  tests/test_canonical.py compares saturate with
     sympy's on every saturation the laws of two arms make, and the lowering's Piecewise
-    (codegen.program._as_built) with sympy's on every one two arms' lowering builds."""
+    (codegen.program.as_built) with sympy's on every one two arms' lowering builds."""
     relation = relation.canonical
     if not relation.is_Relational or relation.rhs.is_Boolean or not isinstance(relation.lhs, sp.Expr):
         return _canonical_coeff(relation)

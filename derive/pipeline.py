@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .canonical import memoised_facts
+from .codegen import program
 from .codegen.module import Module
 from .codegen.program import Program, lower
 from .codegen.render import render_module
@@ -219,8 +220,9 @@ def _identified(s: _Symbolic) -> tuple[list, BaseParameters, Graph]:
 def _wrapped_laws(robot: Robot, s: _Symbolic) -> list[tuple]:
     """(registry entry, wrapped law) per law, built on the model's graph and dynamics."""
     limits = torque_limits(robot)
-    return [(entry, wrap_law(entry.build(s.chain, s.graph, s.dynamics, s.sym), s.sym, limits, DEFAULT_SAMPLE_TIME))
-            for entry in s.entries]
+    with program.as_built():    # the laws' conditions depend on their inputs: undecidable
+        return [(entry, wrap_law(entry.build(s.chain, s.graph, s.dynamics, s.sym), s.sym, limits, DEFAULT_SAMPLE_TIME))
+                for entry in s.entries]
 
 
 def _checked_ranges(robot: Robot, mass_matrix: Program, gravity: Program, want_ranges: bool,

@@ -205,12 +205,12 @@ def test_crafted_expressions_print_as_sympy_prints_them(expr, monkeypatch):
     assert [(p.doprint_real(expr), p.doprint_real(-expr)) for p in printers()] == fast
 
 
-def test_the_lowerings_unevaluated_constructions_are_what_evaluation_builds(monkeypatch):
-    """The lowering builds Min, Max and inequalities of expressions unevaluated, and its
-    Piecewise by a shortcut of their evaluation (program._as_built): on every one it builds
-    for the paper arm with every controller and a prismatic arm's model, sympy's evaluation
-    (with no shortcut installed) gives the same expression, argument order included.  Most
-    Piecewise take the shortcut, not sympy's evaluation."""
+def test_the_laws_and_lowerings_unevaluated_constructions_are_what_evaluation_builds(monkeypatch):
+    """The laws and the lowering build Min, Max and inequalities of expressions unevaluated,
+    and Piecewise by a shortcut of their evaluation (program.as_built): on every one they
+    build for the paper arm with every controller, a prismatic arm's model and a 3-joint
+    arm's laws, sympy's evaluation (with no shortcut installed) gives the same expression,
+    argument order included.  Most Piecewise take the shortcut, not sympy's evaluation."""
     import contextlib
 
     from sympy.core.relational import _Inequality
@@ -228,7 +228,7 @@ def test_the_lowerings_unevaluated_constructions_are_what_evaluation_builds(monk
     monkeypatch.setattr(program, "_piecewise_rebuilt", counted)
     sympys = {base: base.__dict__["__new__"] for base in bases}
     checked = dict.fromkeys(bases, 0)
-    as_built = program._as_built
+    as_built = program.as_built
 
     def compared(base, shortcut):
         def new(cls, *args, **options):
@@ -257,9 +257,11 @@ def test_the_lowerings_unevaluated_constructions_are_what_evaluation_builds(monk
             finally:
                 for base in bases:
                     base.__new__ = shortcuts[base]
-    monkeypatch.setattr(program, "_as_built", as_built_and_compared)
+    monkeypatch.setattr(program, "as_built", as_built_and_compared)
     pipeline.derive_all(load_robot(ROOT / "derive" / "input" / "robots" / "paper_arm.yaml"))
     pipeline.derive_all(load_robot(ROOT / "tests" / "robots_prismatic" / "rpr_standard.yaml"), controllers=())
+    chain3 = load_robot(ROOT / "tests" / "robots" / "chain3_standard.yaml")
+    pipeline._wrapped_laws(chain3, pipeline._symbolic(chain3, None))
     assert checked[MinMaxBase] > 10 and checked[_Inequality] > 150 and checked[sp.Piecewise] > 100, checked
     assert len(evaluated) < checked[sp.Piecewise] / 2, (len(evaluated), checked)
     assert all(base.__dict__["__new__"] is sympys[base] for base in bases)
@@ -283,12 +285,12 @@ def _crafted_piecewise():
 
 @pytest.mark.parametrize("args", _crafted_piecewise(), ids=str)
 def test_a_crafted_piecewise_is_built_while_lowering_as_sympy_evaluates_it(args):
-    """program._as_built's Piecewise shortcut against sympy's evaluation on crafted
+    """program.as_built's Piecewise shortcut against sympy's evaluation on crafted
     conditions: the canonical forms it makes itself, and the repeats, contradictions, equal
     neighbours, nested Piecewise and conjunctions of relationals it leaves to sympy."""
     from talon_robotics.derive.codegen import program
     reference = sp.Piecewise(*args)
-    with program._as_built():
+    with program.as_built():
         built = sp.Piecewise(*args)
     assert built == reference and getattr(built, "args", ()) == getattr(reference, "args", ())
 
@@ -305,9 +307,13 @@ def test_every_saturation_the_laws_build_is_sympys(monkeypatch):
     form sympy would give them: on every torque of every law for a 3-joint arm and the paper
     arm, and on torques built to move a number and a negative coefficient across, the same
     expression as sympy's evaluation, argument order included."""
+    import contextlib
+
+    from talon_robotics.derive.codegen import program
     from talon_robotics.derive.control import law
     seen = []
     saturate = law.saturate
+    monkeypatch.setattr(program, "as_built", contextlib.nullcontext)   # the reference: sympy's evaluation
 
     def compared(tau, limit):
         result, reference = saturate(tau, limit), _sympy_saturation(tau, limit)
@@ -355,9 +361,9 @@ def test_a_canonical_condition_is_sympys_where_sympy_cannot_decide_it():
 
 def test_numbers_are_still_compared_while_the_lowering_builds():
     """sympy's own code compares numbers through the inequality classes (Min and Max against
-    their identities, -1 > -oo): those are still decided while program._as_built is on."""
+    their identities, -1 > -oo): those are still decided while program.as_built is on."""
     from talon_robotics.derive.codegen import program
-    with program._as_built():
+    with program.as_built():
         assert (sp.Integer(-1) > -sp.oo) is sp.true and (sp.pi <= 3) is sp.false
         assert sp.Ge(x, x) != sp.true and (x > y).args == (x, y)
     assert sp.Ge(x, x) is sp.true

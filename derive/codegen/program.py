@@ -130,7 +130,7 @@ def lower(spec: FunctionSpec, graph: Graph) -> Program:
     defs = _needed_definitions(graph, [e for out in spec.outputs for e in out.expressions])
     def_symbols = list(defs)
     exprs = [defs[s] for s in def_symbols] + [sp.sympify(e) for out in spec.outputs for e in out.expressions]
-    with _as_built():
+    with as_built():
         replacements, reduced = cse(exprs, sp.numbered_symbols("_c", real=True))
         assignments = dict(replacements)
         assignments.update(zip(def_symbols, reduced[:len(def_symbols)]))
@@ -193,24 +193,28 @@ class _Renaming:
 
 
 @contextmanager
-def _as_built():
-    """Min, Max and inequalities rebuilt (by the CSE, by the renaming, by the Piecewise's
-    canonical form of its conditions) without sympy's evaluation.
+def as_built():
+    """Min, Max and inequalities built without sympy's evaluation, and Piecewise by a
+    shortcut of it (_piecewise_rebuilt), while the laws are built (pipeline._wrapped_laws)
+    and while a function is lowered (the CSE, the renaming, the Piecewise's canonical form of
+    its conditions).
 
     Evaluating Min(a, b) asks the assumption system whether a >= b, a <= b or their
     factored difference decide it: 10-100 ms for arguments of a dozen operations, most of
     a controller's lowering; evaluating a >= b asks whether a - b is nonnegative, and keeps
-    a >= b when it cannot tell.  The laws built every Min, Max and inequality evaluated
-    already over the graph's symbols (the saturation's through its Piecewise), undecided;
-    the lowering only names some of their subterms (the CSE), renames symbols and divides an
-    inequality by a positive number (Piecewise), which hides information from the assumption
-    system and cannot decide what it could not.  Unevaluated construction still merges equal
-    arguments of Min and Max and orders them as evaluation would, and builds the inequality
-    that evaluation keeps, so the printed code is the same.  An inequality of two numbers is
-    still decided: sympy's own code compares numbers (-1 > -oo) through it.
-    tests/test_canonical.py compares every construction of two arms' lowering with sympy's
-    evaluation.  The classes are patched process-wide while a lowering runs: sympy used from
-    another thread meanwhile would build its Min, Max and inequalities unevaluated too."""
+    a >= b when it cannot tell.  A law's conditions compare what its inputs make (|s| with
+    eps/2, a weight norm with its bound, a counter with its cap): the assumption system
+    cannot decide them, the values being known only at run time, and a law whose condition
+    it could decide would hold a branch that never runs.  The lowering only names some of
+    their subterms (the CSE), renames symbols and divides an inequality by a positive number
+    (Piecewise), which hides information from the assumption system and cannot decide what
+    it could not.  Unevaluated construction still merges equal arguments of Min and Max and
+    orders them as evaluation would, and builds the inequality that evaluation keeps, so the
+    printed code is the same.  An inequality of two numbers is still decided: sympy's own
+    code compares numbers (-1 > -oo) through it.  tests/test_canonical.py compares every
+    construction of two arms' laws and lowering with sympy's evaluation.  The classes are
+    patched process-wide meanwhile: sympy used from another thread would build its Min, Max,
+    inequalities and Piecewise this way too."""
     built, inequality = MinMaxBase.__dict__["__new__"], _Inequality.__dict__["__new__"]
     piecewise = Piecewise.__dict__["__new__"]
     MinMaxBase.__new__ = staticmethod(lambda cls, *args, **options: built.__func__(cls, *args, **{**options, "evaluate": False}))
