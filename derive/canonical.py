@@ -148,7 +148,7 @@ def _ordered_terms_and_monomials(expr) -> tuple:
                 cpart[base] = exponent
                 gens.add(base)
         terms.append((term, (coeff.real, coeff.imag), cpart))
-    index = {g: i for i, g in enumerate(sorted(gens, key=default_sort_key))}
+    index = {g: i for i, g in enumerate(sorted(gens, key=_generator_key))}
 
     def key(item):
         _, (re, im), cpart = item
@@ -158,6 +158,13 @@ def _ordered_terms_and_monomials(expr) -> tuple:
         return tuple(-m for m in monomial), (), ((bool(im), im), (re, im))
     keyed = sorted(((key(item), item[0]) for item in terms), key=lambda pair: pair[0])
     return tuple(term for _, term in keyed), tuple(k[:2] for k, _ in keyed)
+
+
+@lru_cache(maxsize=1 << 16)
+def _generator_key(base):
+    """default_sort_key of a sum's generator (a symbol, a sine, a power's base), memoised:
+    the same few hundred generators recur in every sum of a function."""
+    return default_sort_key(base)
 
 
 def _number_first_special_case(expr):
