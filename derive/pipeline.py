@@ -185,13 +185,15 @@ def torque_limits(robot: Robot) -> list[float]:
 class _Symbolic:
     """The model derived symbolically, before any lowering: what the model's stage and the
     controllers' stage both read, built once (before a worker process forks, run(jobs=2)).
-    specs: the model's, without the identification's (_identified)."""
+    specs: the model's, without the identification's (_identified); model_graph: a copy of
+    graph as the model left it, which the laws (built on graph) never extend."""
     chain: object
     graph: Graph
     sym: ControlSymbols
     dynamics: Dynamics
     specs: list
     entries: list
+    model_graph: Graph
 
 
 def _symbolic(robot: Robot, controllers: Sequence[str] | None) -> _Symbolic:
@@ -201,16 +203,17 @@ def _symbolic(robot: Robot, controllers: Sequence[str] | None) -> _Symbolic:
     dynamics = Dynamics(graph, chain, sym.q)     # the model's and the controllers' (the same q)
     specs = dynamics_specs(chain, graph, dynamics)
     entries = registry.laws() if controllers is None else [registry.get(name) for name in controllers]
-    return _Symbolic(chain, graph, sym, dynamics, specs, entries)
+    return _Symbolic(chain, graph, sym, dynamics, specs, entries, graph.copy())
 
 
 def _identified(s: _Symbolic) -> tuple[list, BaseParameters, Graph]:
     """Every model spec, the regressor's and the base parameters' added, the base parameters,
-    and the graph to lower the model's specs on: a copy of s.graph on which the regressor is
-    derived.  The controllers' graph (s.graph) so never holds the regressor's intermediates,
-    and is the same whether or not this ran first in this process (run(jobs=2) derives the
-    regressor in the worker, after the fork, while this process builds the laws)."""
-    graph = s.graph.copy()
+    and the graph to lower the model's specs on: a copy of s.model_graph on which the
+    regressor is derived.  The regressor's intermediates are numbered after the model's, and
+    the laws' (on s.graph) after the model's too, whichever of the two is built first and in
+    whichever process (run(jobs=2) derives the regressor in the worker while this process
+    builds the laws, or here after them should the worker fail)."""
+    graph = s.model_graph.copy()
     dynamics = copy.copy(s.dynamics)     # its state (links, bodies, composites) is only read
     dynamics.g = graph
     specs, base = identification_specs(dynamics)

@@ -116,10 +116,30 @@ def test_the_regressor_is_derived_on_a_copy_of_the_model_s_graph():
     s = pipeline._symbolic(robot, ())
     before = dict(s.graph.definitions)
     specs, base, graph = pipeline._identified(s)
-    assert s.graph.definitions == before and len(graph.definitions) > len(before)
+    assert s.graph.definitions == before == s.model_graph.definitions and len(graph.definitions) > len(before)
     assert all(graph.definitions[symbol] == expr for symbol, expr in before.items())
     assert [spec.name for spec in specs][-2:] == ["regressor", "base_parameters"] and base.count == len(base.names)
     assert [lower(spec, graph).spec.name for spec in specs] == [spec.name for spec in specs]
+
+
+@needs_fork
+def test_a_worker_that_dies_after_the_laws_are_built_is_replaced_by_the_same_files(monkeypatch):
+    """The worker dies; this process, whose graph now holds the laws' intermediates, derives
+    the model's half itself: the same files as one process, regressor included (it is
+    derived on the graph as it was before the laws)."""
+    parent, stage = os.getpid(), pipeline._model_stage
+
+    def dying(*args):
+        if os.getpid() != parent:
+            os._exit(3)
+        return stage(*args)
+    monkeypatch.setattr(pipeline, "_model_stage", dying)
+    robot = load_robot(Path(__file__).resolve().parent / "robots" / "chain6_modified.yaml")
+    files = pipeline.run(robot, jobs=2).files
+    monkeypatch.undo()
+    expected = pipeline.run(robot).files
+    assert sorted(files) == sorted(expected)
+    assert [name for name in files if files[name] != expected[name]] == []
 
 
 @needs_fork
