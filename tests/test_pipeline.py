@@ -123,26 +123,6 @@ def test_the_regressor_is_derived_on_a_copy_of_the_model_s_graph():
 
 
 @needs_fork
-def test_a_worker_that_dies_after_the_laws_are_built_is_replaced_by_the_same_files(monkeypatch):
-    """The worker dies; this process, whose graph now holds the laws' intermediates, derives
-    the model's half itself: the same files as one process, regressor included (it is
-    derived on the graph as it was before the laws)."""
-    parent, stage = os.getpid(), pipeline._model_stage
-
-    def dying(*args):
-        if os.getpid() != parent:
-            os._exit(3)
-        return stage(*args)
-    monkeypatch.setattr(pipeline, "_model_stage", dying)
-    robot = load_robot(Path(__file__).resolve().parent / "robots" / "chain6_modified.yaml")
-    files = pipeline.run(robot, jobs=2).files
-    monkeypatch.undo()
-    expected = pipeline.run(robot).files
-    assert sorted(files) == sorted(expected)
-    assert [name for name in files if files[name] != expected[name]] == []
-
-
-@needs_fork
 def test_two_jobs_write_the_flight_controller_and_the_coupled_model_too():
     """A robot with a platform: the coupled model is derived in the worker, the flight
     controller here."""
@@ -182,8 +162,14 @@ def test_a_failing_worker_s_error_is_raised_here(monkeypatch):
 
 
 @needs_fork
-def test_a_worker_that_dies_is_replaced_by_this_process(monkeypatch):
-    """The worker ends without a message (killed, out of memory): its half runs here."""
+@pytest.mark.parametrize("path, controllers", [(ROBOTS / "paper_arm.yaml", ("pd_gravity",)),
+                                               (Path(__file__).resolve().parent / "robots" / "chain6_modified.yaml", None)],
+                         ids=["paper_arm", "chain6_every_law"])
+def test_a_worker_that_dies_is_replaced_by_this_process(monkeypatch, path, controllers):
+    """The worker ends without a message (killed, out of memory): its half runs here, and
+    writes what one process writes.  On the 6-joint arm with every law, this process's graph
+    then holds the laws' intermediates, and the regressor must still be numbered as the
+    model left the graph."""
     parent, stage = os.getpid(), pipeline._model_stage
 
     def dying(*args):
@@ -191,10 +177,12 @@ def test_a_worker_that_dies_is_replaced_by_this_process(monkeypatch):
             os._exit(3)
         return stage(*args)
     monkeypatch.setattr(pipeline, "_model_stage", dying)
-    robot = load_robot(ROBOTS / "paper_arm.yaml")
-    files = pipeline.run(robot, jobs=2, controllers=("pd_gravity",)).files
+    robot = load_robot(path)
+    files = pipeline.run(robot, jobs=2, controllers=controllers).files
     monkeypatch.undo()
-    assert files == pipeline.run(robot, controllers=("pd_gravity",)).files
+    expected = pipeline.run(robot, controllers=controllers).files
+    assert sorted(files) == sorted(expected)
+    assert [name for name in files if files[name] != expected[name]] == []
 
 
 def test_jobs_must_be_a_positive_whole_number(capsys):
