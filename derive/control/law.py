@@ -200,14 +200,14 @@ def saturate(tau, limit):
     The conditions are in the canonical form sympy's Piecewise gives them, built without
     evaluation (canonical.canonical_condition): evaluating a relational on a whole torque
     expression asks the assumption system about all of it (a third of the laws' derivation),
-    and for a law whose torque depends on its inputs it cannot decide it anyway.  (Were the torque a
-    constant that sympy could compare with the limit, the branch would stay, and be correct.)
+    and for a law whose torque depends on its inputs it cannot decide it anyway.  (Were the
+    torque a constant that sympy could compare with the limit, the branch would stay, and be
+    correct.)
     The three branches hold three different values, so Piecewise's evaluation would merge
     or drop none of them."""
     return sp.Piecewise((limit, canonical_condition(sp.Ge(tau, limit, evaluate=False))),
                         (tau, canonical_condition(sp.Gt(tau, -limit, evaluate=False))),
                         (-limit, True), evaluate=False)
-
 
 
 def wrap_law(law: ControlLaw, sym: ControlSymbols, torque_limits, default_dt: float) -> ControlLaw:
