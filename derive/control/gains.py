@@ -26,6 +26,8 @@ from dataclasses import dataclass
 import numpy as np
 from sympy.printing.numpy import NumPyPrinter
 
+from ..codegen.module import free_names
+
 #: Grid evaluations over the whole box (about 201 per joint for 2 joints, as runtime/gains.py).
 GRID_EVALUATIONS = 40_000
 #: Tracking error at which a law's linear feedback alone uses the whole torque headroom [rad].
@@ -129,8 +131,8 @@ def joint_box_grid(robot) -> tuple[np.ndarray, int]:
 def inputs_read(program) -> set[int]:
     """Positions of the entries of the program's single vector input that it reads."""
     (arg,) = program.spec.inputs
-    read = set().union(*(e.free_symbols for e in program.expressions()))
-    return {k for k, s in enumerate(arg.symbols) if s in read}
+    read = free_names(program)
+    return {k for k, s in enumerate(arg.symbols) if s.name in read}
 
 
 def over_grid(program, axes) -> np.ndarray:
