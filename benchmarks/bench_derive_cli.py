@@ -145,7 +145,8 @@ def phases(robot_path: Path) -> None:
         return function
 
     stages = [(program, "cse", "the CSE (derive/codegen/cse.py)"), (pipeline, "lower", "lowering, besides the CSE"),
-              (pipeline, "dynamics_specs", "the model's sympy derivation"),
+              (pipeline, "shared_specs", "the model's sympy derivation"),
+              (pipeline, "model_only_specs", "the model's sympy derivation"),
               (pipeline, "identification_specs", "the regressor and the base parameters"),
               (gains, "robot_ranges", "robot-aware gains (numeric)"),
               (pipeline, "control_specs", "controller specs"),

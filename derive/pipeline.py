@@ -27,7 +27,7 @@ from .mechanics.aerial_model import aerial_constants, aerial_specs
 from .mechanics.chain import chain_from_robot
 from .mechanics.dynamics import Dynamics
 from .mechanics.graph import Graph
-from .mechanics.model import dynamics_specs, identification_specs
+from .mechanics.model import identification_specs, model_only_specs, shared_specs
 from .mechanics.regressor import BaseParameters, base_parameters_json
 
 # Default control period of the generated controllers: LADRC with omega_c = 1000 needs about
@@ -183,10 +183,12 @@ def torque_limits(robot: Robot) -> list[float]:
 
 @dataclass
 class _Symbolic:
-    """The model derived symbolically, before any lowering: what the model's stage and the
-    controllers' stage both read, built once (before a worker process forks, run(jobs=2)).
-    specs: the model's, without the identification's (_identified); model_graph: a copy of
-    graph as the model left it, which the laws (built on graph) never extend."""
+    """What the model's stage and the controllers' stage both read, derived symbolically
+    once, before any lowering (and before a worker process forks, run(jobs=2)): the chain,
+    its Dynamics, and M, C and G (specs: shared_specs).  The laws extend graph; model_graph
+    is a copy of it as it stands here, which the model's stage copies again and extends
+    with the model's other specs and the identification's (_identified), so that neither
+    stage sees the other's intermediates, in one process or in two."""
     chain: object
     graph: Graph
     sym: ControlSymbols
@@ -201,23 +203,24 @@ def _symbolic(robot: Robot, controllers: Sequence[str] | None) -> _Symbolic:
     graph = Graph()
     sym = ControlSymbols(robot.dof)
     dynamics = Dynamics(graph, chain, sym.q)     # the model's and the controllers' (the same q)
-    specs = dynamics_specs(chain, graph, dynamics)
+    specs = shared_specs(chain, graph, dynamics)
     entries = registry.laws() if controllers is None else [registry.get(name) for name in controllers]
     return _Symbolic(chain, graph, sym, dynamics, specs, entries, graph.copy())
 
 
 def _identified(s: _Symbolic) -> tuple[list, BaseParameters, Graph]:
-    """Every model spec, the regressor's and the base parameters' added, the base parameters,
-    and the graph to lower the model's specs on: a copy of s.model_graph on which the
-    regressor is derived.  The regressor's intermediates are numbered after the model's, and
-    the laws' (on s.graph) after the model's too, whichever of the two is built first and in
-    whichever process (run(jobs=2) derives the regressor in the worker while this process
-    builds the laws, or here after them should the worker fail)."""
+    """Every model spec (s.specs, then model_only_specs and the identification's), the base
+    parameters, and the graph to lower the model's specs on: a copy of s.model_graph, on
+    which the specs after s.specs are derived.  Their intermediates are numbered after M, C
+    and G's, as the laws' (on s.graph) are, whichever is built first and in whichever process
+    (run(jobs=2) derives these in the worker while this process builds the laws, or here
+    after them should the worker fail)."""
     graph = s.model_graph.copy()
     dynamics = copy.copy(s.dynamics)     # its state (links, bodies, composites) is only read
     dynamics.g = graph
-    specs, base = identification_specs(dynamics)
-    return s.specs + specs, base, graph
+    later = model_only_specs(s.chain, graph, dynamics)
+    identification, base = identification_specs(dynamics)
+    return s.specs + later + identification, base, graph
 
 
 def _wrapped_laws(robot: Robot, s: _Symbolic) -> list[tuple]:

@@ -47,37 +47,54 @@ def _arguments(n: int) -> tuple[Argument, Argument, Argument, Argument]:
 def dynamics_specs(chain: Chain, graph: Graph, dyn: Dynamics) -> list[FunctionSpec]:
     """The model's specs before the identification's (model_and_base): dynamics, kinematics
     and a planar 2R arm's inverse kinematics; dyn on this graph at joint_symbols(n, "q")."""
+    return shared_specs(chain, graph, dyn) + model_only_specs(chain, graph, dyn)
+
+
+def shared_specs(chain: Chain, graph: Graph, dyn: Dynamics) -> list[FunctionSpec]:
+    """The model's first specs, M(q), C(q, dq) and G(q): the graph numbers their
+    intermediates first.  The laws are built on a graph that holds these (the gains read M
+    and G) and none of model_only_specs' (derive builds those in the model's process)."""
+    n = chain.dof
+    arg_q, arg_dq, _, _ = _arguments(n)
+    dq = arg_dq.symbols
+    return [
+        FunctionSpec("mass_matrix", "Joint-space mass matrix M(q), symmetric positive definite.",
+                     (arg_q,), _out("M(q) [kg m^2], row-major", (n, n), _flat(dyn.mass_matrix()))),
+        FunctionSpec("coriolis_matrix", "Coriolis matrix C(q, dq) in the Christoffel form "
+                     "(dM/dt - 2C is skew-symmetric).", (arg_q, arg_dq),
+                     _out("C(q, dq) [kg m^2/s], row-major", (n, n), _flat(dyn.coriolis_matrix(dq)))),
+        FunctionSpec("gravity_torque", "Gravity torque G(q) = dV/dq.", (arg_q,),
+                     _out("G(q) [N m]", (n,), dyn.gravity_torque())),
+    ]
+
+
+def model_only_specs(chain: Chain, graph: Graph, dyn: Dynamics) -> list[FunctionSpec]:
+    """The model's specs after shared_specs' (on a graph that holds theirs): friction,
+    inverse and forward dynamics, kinematics, a planar 2R arm's inverse kinematics."""
     n = chain.dof
     arg_q, arg_dq, arg_ddq, arg_tau = _arguments(n)
     q, dq, ddq, tau = (a.symbols for a in (arg_q, arg_dq, arg_ddq, arg_tau))
-
-    def out(doc, shape, exprs):
-        return (Argument("out", shape, doc, expressions=tuple(exprs)),)
-
     specs = [
-        FunctionSpec("mass_matrix", "Joint-space mass matrix M(q), symmetric positive definite.",
-                     (arg_q,), out("M(q) [kg m^2], row-major", (n, n), _flat(dyn.mass_matrix()))),
-        FunctionSpec("coriolis_matrix", "Coriolis matrix C(q, dq) in the Christoffel form "
-                     "(dM/dt - 2C is skew-symmetric).", (arg_q, arg_dq),
-                     out("C(q, dq) [kg m^2/s], row-major", (n, n), _flat(dyn.coriolis_matrix(dq)))),
-        FunctionSpec("gravity_torque", "Gravity torque G(q) = dV/dq.", (arg_q,),
-                     out("G(q) [N m]", (n,), dyn.gravity_torque())),
         FunctionSpec("friction_torque", "Friction F(dq) = Fv dq + Fc sign(dq), sign(0) = 0.", (arg_dq,),
-                     out("F(dq) [N m]", (n,), dyn.friction_torque(dq))),
+                     _out("F(dq) [N m]", (n,), dyn.friction_torque(dq))),
         FunctionSpec("inverse_dynamics", "Inverse dynamics tau = M ddq + C dq + G + F.",
-                     (arg_q, arg_dq, arg_ddq), out("tau [N m]", (n,), dyn.inverse_dynamics(dq, ddq))),
+                     (arg_q, arg_dq, arg_ddq), _out("tau [N m]", (n,), dyn.inverse_dynamics(dq, ddq))),
         FunctionSpec("forward_dynamics", "Forward dynamics ddq = M^-1 (tau - C dq - G - F).",
-                     (arg_q, arg_dq, arg_tau), out("ddq [rad/s^2]", (n,), dyn.forward_dynamics(dq, tau))),
+                     (arg_q, arg_dq, arg_tau), _out("ddq [rad/s^2]", (n,), dyn.forward_dynamics(dq, tau))),
         FunctionSpec("end_effector_pose", "End-effector pose: homogeneous transform of frame n in "
                      "the world frame (base pose composed with the DH chain).", (arg_q,),
-                     out("T [m], 4x4 row-major", (4, 4), _flat(end_effector_pose(graph, chain, q)))),
+                     _out("T [m], 4x4 row-major", (4, 4), _flat(end_effector_pose(graph, chain, q)))),
         FunctionSpec("jacobian", "Geometric Jacobian of the end-effector origin in world axes, "
                      "linear rows first.", (arg_q,),
-                     out("J, 6 x n row-major", (6, n), _flat(jacobian(graph, chain, q)))),
+                     _out("J, 6 x n row-major", (6, n), _flat(jacobian(graph, chain, q)))),
     ]
     if is_planar_2r(chain):
         specs.append(_inverse_kinematics_spec(chain))
     return specs
+
+
+def _out(doc, shape, exprs) -> tuple[Argument]:
+    return (Argument("out", shape, doc, expressions=tuple(exprs)),)
 
 
 def identification_specs(dyn: Dynamics) -> tuple[list[FunctionSpec], BaseParameters]:
