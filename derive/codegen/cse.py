@@ -140,7 +140,7 @@ def tree_cse(exprs: list, symbols, opt_subs: dict) -> tuple[list, list]:
         new_args = [rebuild(arg) for arg in args]
         if isinstance(expr, Unevaluated) or not isinstance(args, list):
             # sympy's compares a list with a tuple here, never equal: always rebuilt
-            new_expr = expr.func(*new_args)
+            new_expr = _unevaluated_rebuilt(expr, new_args)
         elif new_args != args:
             new_expr = _rebuilt(expr, new_args)
         else:
@@ -173,6 +173,22 @@ def _rebuilt(expr, new_args: list):
             if coefficient.is_finite and not coefficient.is_zero:
                 head = [] if coefficient is sp.S.One else [coefficient]
                 return sp.Mul._from_args(in_flatten_order(head + rest), is_commutative=True)
+    return expr.func(*new_args)
+
+
+def _unevaluated_rebuilt(expr, new_args: list):
+    """expr.func(*new_args) for what opt_cse left unevaluated or any other node.  Its
+    negative sums and products are -1 times their negation; where the negation was not named
+    it comes back as a sum, over which sympy distributes the -1, or as a product, whose
+    coefficient sympy multiplies by it.  Both are negated directly, as their __neg__ builds
+    them (canonical.negated for a sum), without flatten's search for like terms or factors,
+    which negation cannot create."""
+    if expr.func is sp.Mul and len(new_args) == 2 and new_args[0] is sp.S.NegativeOne:
+        negation = new_args[1]
+        if negation.is_Add:
+            return negated(negation)
+        if negation.is_Mul and negation.is_commutative and negation.args[0] is not sp.S.ComplexInfinity:
+            return -negation
     return expr.func(*new_args)
 
 
