@@ -11,7 +11,12 @@ import pytest
 import yaml
 from talon_robotics.derive import pipeline
 from talon_robotics.derive.codegen.program import lower
+from talon_robotics.derive.control.law import ControlSymbols
 from talon_robotics.derive.input.robot import RobotFileError, load_robot
+from talon_robotics.derive.mechanics.chain import chain_from_robot
+from talon_robotics.derive.mechanics.dynamics import Dynamics
+from talon_robotics.derive.mechanics.graph import Graph
+from talon_robotics.derive.mechanics.model import model_and_base
 
 
 def test_the_pipeline_pauses_the_cycle_collector_and_restores_it():
@@ -37,8 +42,9 @@ def test_the_entry_point_imports_with_the_collector_paused_then_runs_with_it(mon
     """talon_robotics.derive.command (the console script, python -m): the imports made
     without collections, frozen, and the command itself run with the collector enabled
     (run() pauses it where it pays; a derive of several robots may collect in between)."""
-    from talon_robotics import derive
     from talon_robotics.derive import cli
+
+    from talon_robotics import derive
     seen = {}
 
     def recorded():
@@ -120,6 +126,28 @@ def test_the_regressor_is_derived_on_a_copy_of_the_model_s_graph():
     assert all(graph.definitions[symbol] == expr for symbol, expr in before.items())
     assert [spec.name for spec in specs][-2:] == ["regressor", "base_parameters"] and base.count == len(base.names)
     assert [lower(spec, graph).spec.name for spec in specs] == [spec.name for spec in specs]
+
+
+@pytest.mark.parametrize("name", ["paper_arm.yaml", "chain6_modified.yaml"])
+def test_the_model_is_derived_as_in_one_go_after_m_c_and_g(name):
+    """Only M, C and G are derived before the fork (s.specs); _identified derives the rest on
+    its copy of the graph, numbered as model_and_base numbers them in one go on one graph
+    (so the model's files are what they were), and the laws' graph holds none of it."""
+    path = ROBOTS / name if (ROBOTS / name).is_file() else Path(__file__).resolve().parent / "robots" / name
+    robot = load_robot(path)
+    s = pipeline._symbolic(robot, None)
+    assert [spec.name for spec in s.specs] == ["mass_matrix", "coriolis_matrix", "gravity_torque"]
+    specs, base, graph = pipeline._identified(s)
+    chain = chain_from_robot(robot)
+    one_go = Graph()
+    reference, reference_base = model_and_base(chain, one_go, Dynamics(one_go, chain, ControlSymbols(robot.dof).q))
+    assert [(spec.name, [a.expressions for a in spec.outputs]) for spec in specs] == \
+        [(spec.name, [a.expressions for a in spec.outputs]) for spec in reference]
+    assert graph.definitions == one_go.definitions and base.names == reference_base.names
+    model = dict(graph.definitions)
+    pipeline._wrapped_laws(robot, s)     # the laws extend s.graph, not the model's copy
+    assert graph.definitions == model and len(s.graph.definitions) > len(s.model_graph.definitions)
+    assert all(s.graph.definitions[k] == e for k, e in s.model_graph.definitions.items())
 
 
 @needs_fork
