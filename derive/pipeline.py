@@ -356,11 +356,11 @@ def can_fork() -> bool:
 
 
 def _model_stage(robot: Robot, s: _Symbolic, progress: Progress, send) -> None:
-    """The model's half of a derivation, given the symbolic model: derive the regressor and
-    the base parameters (_identified), lower every model function, render the model's (and
-    the coupled model's) files and send ("files", files, timings, model counts, aerial
-    counts, base parameters).  Lowering reads only the definitions a function needs, so it
-    gives the same programs on any graph that holds them."""
+    """The model's half of a derivation, given M, C and G: derive the model's other functions,
+    the regressor and the base parameters (_identified), lower every model function, render
+    the model's (and the coupled model's) files and send ("files", files, timings, model
+    counts, aerial counts, base parameters).  Lowering reads only the definitions a function
+    needs, so it gives the same programs on any graph that holds them."""
     timings = {}
     specs, base, graph = _identified(s)
     programs = _lower_all(specs, graph, progress, timings)
@@ -386,7 +386,7 @@ def _derive_forked(robot: Robot, progress: Progress, controllers, files_of_this_
     """derive_all and every file, the model's half in a forked worker (_model_stage) while
     this process checks M, takes the gains' ranges (lowering mass_matrix and gravity_torque
     for them, as the worker does again for the model's files: a few hundredths of a second
-    that keep the two halves even), builds the laws and their programs, and renders its own
+    outside the worker's half, the longer one), builds the laws and their programs, and renders its own
     files (files_of_this_process(derived)) before it waits for the worker's.  Should the
     worker fail (or die), its half runs again here, so that its error is raised as
     derive_all's."""
