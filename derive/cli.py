@@ -142,7 +142,8 @@ def derive_one(path: Path, robot, out_dir: Path, say, warn=lambda line: None, co
         say(f"  {line}")
     for line in robot.warnings:
         warn(line)
-    result = run(robot, progress=lambda message: say(f"  ... {message}"), controllers=controllers, jobs=jobs)
+    result = run(robot, progress=lambda message: say(f"  ... {message}"), controllers=controllers, jobs=jobs,
+                 operation_counts=list_ops)
     for line in result.warnings:
         warn(line)
     write_files(result.files, out_dir)

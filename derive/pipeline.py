@@ -51,13 +51,18 @@ class Result:
     warnings: list[str] = field(default_factory=list)       # one line each, without "derive: "
     flight_programs: list[Program] = field(default_factory=list)   # robots with a platform
     aerial_programs: list[Program] = field(default_factory=list)   # the coupled model (a platform)
-    # run(jobs=2): the (name, operation counts) of the programs derived in the worker process
+    # run(jobs=2): the (name, operation counts) of the programs derived in the worker process,
+    # None when run was asked not to count them (operation_counts=False)
     model_counts: list | None = None
     aerial_counts: list | None = None
+    counted_in_worker: bool | None = None      # run(jobs=2): whether model_counts was counted
 
     def operation_counts(self) -> list[tuple[str, dict]]:
         """(name, count_ops counts) of every program: the model's, the controllers', the flight
         controller's, then the coupled model's as "aerial <name>"."""
+        if self.counted_in_worker is False:
+            raise ValueError("run(jobs=2, operation_counts=False) kept neither the model's programs "
+                             "nor their operation counts")
         model = self.model_counts if self.model_counts is not None else _operation_counts(self.programs)
         aerial = self.aerial_counts if self.aerial_counts is not None else \
             _operation_counts(self.aerial_programs, "aerial ")
@@ -312,13 +317,14 @@ def _operation_counts(programs, label: str = "") -> list[tuple[str, dict]]:
 @without_cycle_collection
 @memoised_facts()
 def run(robot: Robot, progress: Progress = lambda message: None,
-        controllers: Sequence[str] | None = None, jobs: int = 1) -> Result:
+        controllers: Sequence[str] | None = None, jobs: int = 1, operation_counts: bool = True) -> Result:
     """controllers: law names to generate (None: every registered law).  jobs: 2 (or more)
     derives the model's functions in a second process (Linux: forked) while this one derives
     the controllers; the files are the same, but Result.programs and aerial_programs are then
-    empty and their operation counts come back instead (Result.operation_counts).  A fork
-    copies only the calling thread: a program running other threads should keep to jobs=1
-    (derive's default there)."""
+    empty and their operation counts come back instead (Result.operation_counts), unless
+    operation_counts is False (`derive -q`, which lists none: counting walks every program,
+    some hundredths of a second of the worker's half).  A fork copies only the calling
+    thread: a program running other threads should keep to jobs=1 (derive's default there)."""
     # the flight controller first: rotors that cannot fly the robot fail before the long part
     flight_control = flight.flight_module(robot, progress) if robot.platform is not None else None
 
@@ -330,9 +336,11 @@ def run(robot: Robot, progress: Progress = lambda message: None,
             files.update(render_module(module, robot.source, robot.source_sha256))
         return files
 
-    programs, aerial_programs, model_counts, aerial_counts = [], [], None, None
+    programs, aerial_programs, model_counts, aerial_counts, counted_in_worker = [], [], None, None, None
     if jobs > 1 and can_fork():      # the model's files come back from the worker, written
-        d, files, model_counts, aerial_counts = _derive_forked(robot, progress, controllers, files_of_this_process)
+        d, files, model_counts, aerial_counts = _derive_forked(robot, progress, controllers, files_of_this_process,
+                                                               operation_counts)
+        counted_in_worker = operation_counts
     else:
         d = derive_all(robot, progress, controllers)
         programs = d.programs
@@ -346,7 +354,7 @@ def run(robot: Robot, progress: Progress = lambda message: None,
     flight_programs = list(flight_control.programs) if flight_control is not None else []
     return Result(robot, programs, dict(sorted(files.items())), d.timings, d.control_programs, d.gain_sets,
                   d.input_gain_range, d.warnings, flight_programs, aerial_programs,
-                  model_counts=model_counts, aerial_counts=aerial_counts)
+                  model_counts=model_counts, aerial_counts=aerial_counts, counted_in_worker=counted_in_worker)
 
 
 def can_fork() -> bool:
@@ -355,12 +363,13 @@ def can_fork() -> bool:
     return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
 
 
-def _model_stage(robot: Robot, s: _Symbolic, progress: Progress, send) -> None:
+def _model_stage(robot: Robot, s: _Symbolic, counted: bool, progress: Progress, send) -> None:
     """The model's half of a derivation, given M, C and G: derive the model's other functions,
     the regressor and the base parameters (_identified), lower every model function, render
     the model's (and the coupled model's) files and send ("files", files, timings, model
-    counts, aerial counts, base parameters).  Lowering reads only the definitions a function
-    needs, so it gives the same programs on any graph that holds them."""
+    counts, aerial counts, base parameters; the counts None unless counted).  Lowering reads
+    only the definitions a function needs, so it gives the same programs on any graph that
+    holds them."""
     timings = {}
     specs, base, graph = _identified(s)
     programs = _lower_all(specs, graph, progress, timings)
@@ -369,7 +378,8 @@ def _model_stage(robot: Robot, s: _Symbolic, progress: Progress, send) -> None:
     if robot.platform is not None:
         aerial = derive_aerial(robot, progress, timings)
         files.update(render_module(aerial_module(robot, aerial), robot.source, robot.source_sha256))
-    send(("files", files, timings, _operation_counts(programs), _operation_counts(aerial, "aerial "), base))
+    counts = (_operation_counts(programs), _operation_counts(aerial, "aerial ")) if counted else (None, None)
+    send(("files", files, timings, *counts, base))
 
 
 def _serve(stage, connection) -> None:
@@ -382,7 +392,7 @@ def _serve(stage, connection) -> None:
         connection.close()
 
 
-def _derive_forked(robot: Robot, progress: Progress, controllers, files_of_this_process):
+def _derive_forked(robot: Robot, progress: Progress, controllers, files_of_this_process, counted: bool = True):
     """derive_all and every file, the model's half in a forked worker (_model_stage) while
     this process checks M, takes the gains' ranges (lowering mass_matrix and gravity_torque
     for them, as the worker does again for the model's files: a few hundredths of a second
@@ -393,7 +403,7 @@ def _derive_forked(robot: Robot, progress: Progress, controllers, files_of_this_
     timings = {}
     start = time.perf_counter()
     s = _symbolic(robot, controllers)
-    stage = functools.partial(_model_stage, robot, s)
+    stage = functools.partial(_model_stage, robot, s, counted)
     context = multiprocessing.get_context("fork")
     receive, send = context.Pipe(duplex=False)
     worker = context.Process(target=_serve, args=(functools.partial(stage, progress), send), daemon=True)

@@ -108,6 +108,19 @@ def test_two_jobs_write_what_one_writes():
 
 
 @needs_fork
+def test_two_jobs_uncounted_write_the_same_files_and_refuse_to_count():
+    """run(jobs=2, operation_counts=False), as `derive -q` runs: the same files, and no
+    operation counts rather than the controllers' alone."""
+    robot = load_robot(ROBOTS / "paper_arm.yaml")
+    one, two = pipeline.run(robot, controllers=("pd_gravity",)), \
+        pipeline.run(robot, controllers=("pd_gravity",), jobs=2, operation_counts=False)
+    assert one.files == two.files and two.model_counts is None
+    with pytest.raises(ValueError, match="operation_counts=False"):
+        two.operation_counts()
+    assert len(pipeline.run(robot, controllers=(), operation_counts=False).operation_counts()) == len(one.programs)
+
+
+@needs_fork
 def test_two_jobs_write_what_one_writes_where_the_regressor_would_renumber_the_laws():
     """A 6-joint arm, whose controllers' files would change if the laws' graph held the
     regressor's intermediates (numbered before theirs): both ways derive the regressor on a
