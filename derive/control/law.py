@@ -14,6 +14,7 @@ controller shares, so that no law can forget it:
 """
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field, replace
 
 import sympy as sp
@@ -116,7 +117,7 @@ def check(law: ControlLaw) -> None:
         fail("the name is not an identifier")
     for kind, fields in (("parameter", law.params), ("state field", law.state)):
         names = [f.name for f in fields]
-        for duplicate in sorted({n for n in names if names.count(n) > 1}):
+        for duplicate in sorted(n for n, count in Counter(names).items() if count > 1):
             fail(f"two {kind}s are named {duplicate!r}")
     for f in law.params + law.state:
         if f.kind not in ("real", "int"):
