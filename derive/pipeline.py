@@ -55,12 +55,11 @@ class Result:
     # None when run was asked not to count them (operation_counts=False)
     model_counts: list | None = None
     aerial_counts: list | None = None
-    counted_in_worker: bool | None = None      # run(jobs=2): whether model_counts was counted
 
     def operation_counts(self) -> list[tuple[str, dict]]:
         """(name, count_ops counts) of every program: the model's, the controllers', the flight
         controller's, then the coupled model's as "aerial <name>"."""
-        if self.counted_in_worker is False:
+        if self.model_counts is None and not self.programs:     # run(jobs=2, operation_counts=False)
             raise ValueError("run(jobs=2, operation_counts=False) kept neither the model's programs "
                              "nor their operation counts")
         model = self.model_counts if self.model_counts is not None else _operation_counts(self.programs)
@@ -336,11 +335,10 @@ def run(robot: Robot, progress: Progress = lambda message: None,
             files.update(render_module(module, robot.source, robot.source_sha256))
         return files
 
-    programs, aerial_programs, model_counts, aerial_counts, counted_in_worker = [], [], None, None, None
+    programs, aerial_programs, model_counts, aerial_counts = [], [], None, None
     if jobs > 1 and can_fork():      # the model's files come back from the worker, written
         d, files, model_counts, aerial_counts = _derive_forked(robot, progress, controllers, files_of_this_process,
                                                                operation_counts)
-        counted_in_worker = operation_counts
     else:
         d = derive_all(robot, progress, controllers)
         programs = d.programs
@@ -354,7 +352,7 @@ def run(robot: Robot, progress: Progress = lambda message: None,
     flight_programs = list(flight_control.programs) if flight_control is not None else []
     return Result(robot, programs, dict(sorted(files.items())), d.timings, d.control_programs, d.gain_sets,
                   d.input_gain_range, d.warnings, flight_programs, aerial_programs,
-                  model_counts=model_counts, aerial_counts=aerial_counts, counted_in_worker=counted_in_worker)
+                  model_counts=model_counts, aerial_counts=aerial_counts)
 
 
 def can_fork() -> bool:
@@ -396,9 +394,9 @@ def _derive_forked(robot: Robot, progress: Progress, controllers, files_of_this_
     """derive_all and every file, the model's half in a forked worker (_model_stage) while
     this process checks M, takes the gains' ranges (lowering mass_matrix and gravity_torque
     for them, as the worker does again for the model's files: a few hundredths of a second
-    outside the worker's half, the longer one), builds the laws and their programs, and renders its own
-    files (files_of_this_process(derived)) before it waits for the worker's.  Should the
-    worker fail (or die), its half runs again here, so that its error is raised as
+    outside the worker's half, the longer one), builds the laws and their programs, and
+    renders its own files (files_of_this_process(derived)) before it waits for the worker's.
+    Should the worker fail (or die), its half runs again here, so that its error is raised as
     derive_all's."""
     timings = {}
     start = time.perf_counter()

@@ -145,7 +145,7 @@ def test_the_regressor_is_derived_on_a_copy_of_the_model_s_graph():
 def test_the_model_is_derived_as_in_one_go_after_m_c_and_g(name):
     """Only M, C and G are derived before the fork (s.specs); _identified derives the rest on
     its copy of the graph, numbered as model_and_base numbers them in one go on one graph
-    (so the model's files are what they were), and the laws' graph holds none of it."""
+    (so the model's files are what they were), and the laws extend only their own graph."""
     path = ROBOTS / name if (ROBOTS / name).is_file() else Path(__file__).resolve().parent / "robots" / name
     robot = load_robot(path)
     s = pipeline._symbolic(robot, None)

@@ -97,9 +97,9 @@ def test_no_cache_where_it_cannot_be_made_or_written(paper_arm, cache_folder, mo
     monkeypatch.undo()
     monkeypatch.setattr(tempfile, "tempdir", str(cache_folder))
 
-    def unwritable(self, name, *a, **k):
-        raise PermissionError(13, "Permission denied", name)
-    monkeypatch.setattr(tempfile, "NamedTemporaryFile", lambda *a, **k: unwritable(None, k.get("dir")))
+    def unwritable(*args, **kwargs):
+        raise PermissionError(13, "Permission denied", kwargs.get("dir"))
+    monkeypatch.setattr(tempfile, "NamedTemporaryFile", unwritable)
     assert _rendered(robot, modules) == files
     assert _entries(cache_folder) == []
 

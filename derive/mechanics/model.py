@@ -53,7 +53,8 @@ def dynamics_specs(chain: Chain, graph: Graph, dyn: Dynamics) -> list[FunctionSp
 def shared_specs(chain: Chain, graph: Graph, dyn: Dynamics) -> list[FunctionSpec]:
     """The model's first specs, M(q), C(q, dq) and G(q): the graph numbers their
     intermediates first.  The laws are built on a graph that holds these (the gains read M
-    and G) and none of model_only_specs' (derive builds those in the model's process)."""
+    and G) and none of model_only_specs' (derive builds those in the model's stage, on a
+    copy of the graph: pipeline._identified)."""
     n = chain.dof
     arg_q, arg_dq, _, _ = _arguments(n)
     dq = arg_dq.symbols
