@@ -598,21 +598,22 @@ def _ints(name: str, values: Any, size: int) -> list[int]:
 
 
 def _sin(x: float) -> float:
-    """math.sin, but NaN for an infinite argument (math.sin raises; C returns NaN)."""
-    return sin(x) if -_INF < x < _INF else _NAN
+    """math.sin, but NaN for an infinite argument (math.sin raises; C returns NaN).  x - x
+    is 0.0 exactly when x is finite."""
+    return sin(x) if x - x == 0.0 else _NAN
 
 
 def _cos(x: float) -> float:
     """math.cos, but NaN for an infinite argument."""
-    return cos(x) if -_INF < x < _INF else _NAN
+    return cos(x) if x - x == 0.0 else _NAN
 
 
 def _tan(x: float) -> float:
     """math.tan, but NaN for an infinite argument."""
-    return tan(x) if -_INF < x < _INF else _NAN
+    return tan(x) if x - x == 0.0 else _NAN
 
 
-_INF, _NAN = float("inf"), float("nan")
+_NAN = float("nan")
 
 
 def _sign(x: float) -> float:
@@ -709,7 +710,7 @@ def bfasmc_nn_step_flat(
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
     p_lam_0, p_lam_1, p_gam_0, p_gam_1, p_delta_m_0, p_delta_m_1, p_psi_mode_0, p_rho_min_0, p_psi_max_0, p_k_s_0, p_k_s_1, p_delta_0, p_delta_1, p_alpha_0, p_alpha_1, p_L_0, p_L_1, p_eps_0, p_eps_1, p_phi_frac_0, p_phi_frac_1, p_centre_min_0, p_centre_max_0, p_rbf_width_0, p_x_scale_0, p_x_scale_1, p_x_scale_2, p_x_scale_3, p_eta_0, p_sigma_w_0, p_w_max_0, p_learn_after_switch_0, p_dt_0, p_tau_max_0, p_tau_max_1 = params
     s_W_0, s_W_1, s_W_2, s_W_3, s_W_4, s_W_5, s_W_6, s_W_7, s_W_8, s_W_9, s_W_10, s_W_11, s_W_12, s_W_13, s_W_14, s_W_15, s_W_16, s_W_17, s_W_18, s_W_19, s_W_20, s_W_21, s_W_22, s_W_23, s_W_24, s_W_25, s_W_26, s_W_27, s_W_28, s_W_29, s_W_30, s_W_31, s_W_32, s_W_33, s_W_34, s_W_35, s_W_36, s_W_37, s_W_38, s_W_39, s_k_hat_0, s_k_hat_1, s_phase_0, s_phase_1, s_t_bar_0, s_t_bar_1, s_violations_0, s_violations_1, s_s_0, s_s_1, s_k_0, s_k_1, s_gamma_hat_0, s_gamma_hat_1, s_rbf_ratios_0, s_rbf_ratios_1, s_tau_prev_0, s_tau_prev_1, s_faults_0 = state
-    t0 = (-_INF < ddqr0 < _INF) and (-_INF < ddqr1 < _INF) and (-_INF < dq0 < _INF) and (-_INF < dq1 < _INF) and (-_INF < dqr0 < _INF) and (-_INF < dqr1 < _INF) and (-_INF < q0 < _INF) and (-_INF < q1 < _INF) and (-_INF < qr0 < _INF) and (-_INF < qr1 < _INF) and (-_INF < t < _INF)
+    t0 = ((ddqr0 - ddqr0) + (ddqr1 - ddqr1) + (dq0 - dq0) + (dq1 - dq1) + (dqr0 - dqr0) + (dqr1 - dqr1) + (q0 - q0) + (q1 - q1) + (qr0 - qr0) + (qr1 - qr1) + (t - t) == 0.0)
     t1 = p_dt_0*p_eta_0
     t2 = (p_learn_after_switch_0 > 0.5)
     t3 = q0 - qr0
@@ -950,7 +951,7 @@ def fntsmc_leso_step_flat(
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
     p_beta1_0, p_beta1_1, p_gamma1_0, p_gamma1_1, p_k1_0, p_k1_1, p_k2_0, p_k2_1, p_rho_0, p_rho_1, p_b0_0, p_b0_1, _, _, p_eso_velocity_0, p_dt_0, p_tau_max_0, p_tau_max_1 = params
     s_z_0, s_z_1, s_z_2, s_z_3, s_z_4, s_z_5, s_f_hat_0, s_f_hat_1, s_eso_gains_0, s_eso_gains_1, s_eso_gains_2, s_eso_gains_3, s_eso_gains_4, s_eso_gains_5, s_s_0, s_s_1, s_tau_prev_0, s_tau_prev_1, s_faults_0 = state
-    t0 = (-_INF < ddqr0 < _INF) and (-_INF < ddqr1 < _INF) and (-_INF < dq0 < _INF) and (-_INF < dq1 < _INF) and (-_INF < dqr0 < _INF) and (-_INF < dqr1 < _INF) and (-_INF < q0 < _INF) and (-_INF < q1 < _INF) and (-_INF < qr0 < _INF) and (-_INF < qr1 < _INF) and (-_INF < t < _INF)
+    t0 = ((ddqr0 - ddqr0) + (ddqr1 - ddqr1) + (dq0 - dq0) + (dq1 - dq1) + (dqr0 - dqr0) + (dqr1 - dqr1) + (q0 - q0) + (q1 - q1) + (qr0 - qr0) + (qr1 - qr1) + (t - t) == 0.0)
     t1 = q0 - s_z_0
     t2 = s_eso_gains_0*t1 + s_z_0
     t3 = (0.5)*(p_dt_0*p_dt_0)
@@ -1091,7 +1092,7 @@ def ladrc_step_flat(
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
     _, _, _, _, p_b0_0, p_b0_1, p_setpoint_form_0, _, p_dt_0, p_tau_max_0, p_tau_max_1 = params
     s_z_0, s_z_1, s_z_2, s_z_3, s_z_4, s_z_5, s_f_hat_0, s_f_hat_1, s_eso_gains_0, s_eso_gains_1, s_eso_gains_2, s_eso_gains_3, s_eso_gains_4, s_eso_gains_5, s_pd_gains_0, s_pd_gains_1, s_pd_gains_2, s_pd_gains_3, s_tau_prev_0, s_tau_prev_1, s_faults_0 = state
-    t0 = (-_INF < ddqr0 < _INF) and (-_INF < ddqr1 < _INF) and (-_INF < dq0 < _INF) and (-_INF < dq1 < _INF) and (-_INF < dqr0 < _INF) and (-_INF < dqr1 < _INF) and (-_INF < q0 < _INF) and (-_INF < q1 < _INF) and (-_INF < qr0 < _INF) and (-_INF < qr1 < _INF) and (-_INF < t < _INF)
+    t0 = ((ddqr0 - ddqr0) + (ddqr1 - ddqr1) + (dq0 - dq0) + (dq1 - dq1) + (dqr0 - dqr0) + (dqr1 - dqr1) + (q0 - q0) + (q1 - q1) + (qr0 - qr0) + (qr1 - qr1) + (t - t) == 0.0)
     t1 = q0 - s_z_0
     t2 = s_eso_gains_0*t1 + s_z_0
     t3 = (0.5)*(p_dt_0*p_dt_0)
@@ -1208,11 +1209,11 @@ def computed_torque_step_flat(
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
     p_wn_0, p_wn_1, p_zeta_0, p_zeta_1, _, p_tau_max_0, p_tau_max_1 = params
     s_tau_prev_0, s_tau_prev_1, s_faults_0 = state
-    t0 = (cos(q0) if -_INF < q0 < _INF else _NAN)
-    t1 = (sin(q1) if -_INF < q1 < _INF else _NAN)
-    t2 = (sin(q0) if -_INF < q0 < _INF else _NAN)
-    t3 = (cos(q1) if -_INF < q1 < _INF else _NAN)
-    t4 = (-_INF < ddqr0 < _INF) and (-_INF < ddqr1 < _INF) and (-_INF < dq0 < _INF) and (-_INF < dq1 < _INF) and (-_INF < dqr0 < _INF) and (-_INF < dqr1 < _INF) and (-_INF < q0 < _INF) and (-_INF < q1 < _INF) and (-_INF < qr0 < _INF) and (-_INF < qr1 < _INF) and (-_INF < t < _INF)
+    t0 = (cos(q0) if q0 - q0 == 0.0 else _NAN)
+    t1 = (sin(q1) if q1 - q1 == 0.0 else _NAN)
+    t2 = (sin(q0) if q0 - q0 == 0.0 else _NAN)
+    t3 = (cos(q1) if q1 - q1 == 0.0 else _NAN)
+    t4 = ((ddqr0 - ddqr0) + (ddqr1 - ddqr1) + (dq0 - dq0) + (dq1 - dq1) + (dqr0 - dqr0) + (dqr1 - dqr1) + (q0 - q0) + (q1 - q1) + (qr0 - qr0) + (qr1 - qr1) + (t - t) == 0.0)
     t5 = -ddqr0 + (p_wn_0*p_wn_0)*(q0 - qr0) + 2.0*p_wn_0*p_zeta_0*(dq0 - dqr0)
     t6 = 9.8*t0
     t7 = 0.009693117000000001*t5 - 0.053537*t6
@@ -1334,11 +1335,11 @@ def pd_gravity_step_flat(
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
     p_kp_0, p_kp_1, p_kd_0, p_kd_1, _, p_tau_max_0, p_tau_max_1 = params
     s_tau_prev_0, s_tau_prev_1, s_faults_0 = state
-    t0 = (sin(q1) if -_INF < q1 < _INF else _NAN)
-    t1 = (sin(q0) if -_INF < q0 < _INF else _NAN)
-    t2 = (cos(q1) if -_INF < q1 < _INF else _NAN)
-    t3 = (cos(q0) if -_INF < q0 < _INF else _NAN)
-    t4 = (-_INF < ddqr0 < _INF) and (-_INF < ddqr1 < _INF) and (-_INF < dq0 < _INF) and (-_INF < dq1 < _INF) and (-_INF < dqr0 < _INF) and (-_INF < dqr1 < _INF) and (-_INF < q0 < _INF) and (-_INF < q1 < _INF) and (-_INF < qr0 < _INF) and (-_INF < qr1 < _INF) and (-_INF < t < _INF)
+    t0 = (sin(q1) if q1 - q1 == 0.0 else _NAN)
+    t1 = (sin(q0) if q0 - q0 == 0.0 else _NAN)
+    t2 = (cos(q1) if q1 - q1 == 0.0 else _NAN)
+    t3 = (cos(q0) if q0 - q0 == 0.0 else _NAN)
+    t4 = ((ddqr0 - ddqr0) + (ddqr1 - ddqr1) + (dq0 - dq0) + (dq1 - dq1) + (dqr0 - dqr0) + (dqr1 - dqr1) + (q0 - q0) + (q1 - q1) + (qr0 - qr0) + (qr1 - qr1) + (t - t) == 0.0)
     t5 = 0.05494*t0
     t6 = 9.8*t1
     t7 = 0.05494*t2

@@ -159,21 +159,22 @@ def _ints(name: str, values: Any, size: int) -> list[int]:
 
 
 def _sin(x: float) -> float:
-    """math.sin, but NaN for an infinite argument (math.sin raises; C returns NaN)."""
-    return sin(x) if -_INF < x < _INF else _NAN
+    """math.sin, but NaN for an infinite argument (math.sin raises; C returns NaN).  x - x
+    is 0.0 exactly when x is finite."""
+    return sin(x) if x - x == 0.0 else _NAN
 
 
 def _cos(x: float) -> float:
     """math.cos, but NaN for an infinite argument."""
-    return cos(x) if -_INF < x < _INF else _NAN
+    return cos(x) if x - x == 0.0 else _NAN
 
 
 def _tan(x: float) -> float:
     """math.tan, but NaN for an infinite argument."""
-    return tan(x) if -_INF < x < _INF else _NAN
+    return tan(x) if x - x == 0.0 else _NAN
 
 
-_INF, _NAN = float("inf"), float("nan")
+_NAN = float("nan")
 
 
 def _sign(x: float) -> float:
@@ -275,14 +276,14 @@ def flight_step_flat(
     order (the C struct's layout), an input array is its elements, an output array a tuple."""
     p_mass_0, p_inertia_0, p_inertia_1, p_inertia_2, p_inertia_3, p_inertia_4, p_inertia_5, p_inertia_6, p_inertia_7, p_inertia_8, p_gravity_0, p_gravity_1, p_gravity_2, p_k_x_0, p_k_x_1, p_k_x_2, p_k_v_0, p_k_v_1, p_k_v_2, p_k_R_0, p_k_R_1, p_k_R_2, p_k_omega_0, p_k_omega_1, p_k_omega_2, p_min_force_0, p_heading_sine_min_0, p_dt_0, p_k_i_0, p_k_i_1, p_k_i_2, p_k_I_0, p_k_I_1, p_k_I_2, p_position_band_0, p_attitude_band_0, p_force_integral_max_0, p_force_integral_max_1, p_force_integral_max_2, p_moment_integral_max_0, p_moment_integral_max_1, p_moment_integral_max_2, p_max_thrust_0, p_max_thrust_1, p_max_thrust_2, p_max_thrust_3 = params
     s_thrust_prev_0, s_thrust_prev_1, s_thrust_prev_2, s_thrust_prev_3, s_allocation_scale_0, s_allocation_scale_1, s_force_integral_0, s_force_integral_1, s_force_integral_2, s_moment_integral_0, s_moment_integral_1, s_moment_integral_2, s_command_0, s_command_1, s_command_2, s_command_3, s_faults_0 = state
-    t0 = (sin(yaw_ref) if -_INF < yaw_ref < _INF else _NAN)
-    t1 = (cos(yaw_ref) if -_INF < yaw_ref < _INF else _NAN)
+    t0 = (sin(yaw_ref) if yaw_ref - yaw_ref == 0.0 else _NAN)
+    t1 = (cos(yaw_ref) if yaw_ref - yaw_ref == 0.0 else _NAN)
     t2 = (quat0*quat0)
     t3 = (quat1*quat1)
     t4 = (quat2*quat2)
     t5 = t3 + t4
     t6 = (quat3*quat3) + t2 + t5
-    t7 = (t6 >= 1e-06) and (-_INF < acc_ref0 < _INF) and (-_INF < acc_ref1 < _INF) and (-_INF < acc_ref2 < _INF) and (-_INF < omega0 < _INF) and (-_INF < omega1 < _INF) and (-_INF < omega2 < _INF) and (-_INF < pos0 < _INF) and (-_INF < pos1 < _INF) and (-_INF < pos2 < _INF) and (-_INF < pos_ref0 < _INF) and (-_INF < pos_ref1 < _INF) and (-_INF < pos_ref2 < _INF) and (-_INF < quat0 < _INF) and (-_INF < quat1 < _INF) and (-_INF < quat2 < _INF) and (-_INF < quat3 < _INF) and (-_INF < vel0 < _INF) and (-_INF < vel1 < _INF) and (-_INF < vel2 < _INF) and (-_INF < vel_ref0 < _INF) and (-_INF < vel_ref1 < _INF) and (-_INF < vel_ref2 < _INF) and (-_INF < yaw_ref < _INF)
+    t7 = ((acc_ref0 - acc_ref0) + (acc_ref1 - acc_ref1) + (acc_ref2 - acc_ref2) + (omega0 - omega0) + (omega1 - omega1) + (omega2 - omega2) + (pos0 - pos0) + (pos1 - pos1) + (pos2 - pos2) + (pos_ref0 - pos_ref0) + (pos_ref1 - pos_ref1) + (pos_ref2 - pos_ref2) + (quat0 - quat0) + (quat1 - quat1) + (quat2 - quat2) + (quat3 - quat3) + (vel0 - vel0) + (vel1 - vel1) + (vel2 - vel2) + (vel_ref0 - vel_ref0) + (vel_ref1 - vel_ref1) + (vel_ref2 - vel_ref2) + (yaw_ref - yaw_ref) == 0.0) and (t6 >= 1e-06)
     t8 = 4.0*p_max_thrust_2
     t9 = pos0 - pos_ref0
     t10 = 2.0/(t6 if (1e-06 != 1e-06 or t6 > 1e-06) else 1e-06)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import sympy as sp
+from sympy.printing.precedence import precedence
 from sympy.printing.pycode import PythonCodePrinter
 
 from ..printing import BranchPrinting, float_literal
@@ -31,8 +32,11 @@ class PythonPrinter(BranchPrinting, PythonCodePrinter):
         return expr.is_Symbol or expr.is_Number or (expr.is_Mul and len(expr.args) == 2
                                                     and expr.args[0] == -1 and expr.args[1].is_Symbol)
 
-    def _finite(self, text: str) -> str:
-        return f"-_INF < {text} < _INF"
+    @staticmethod
+    def _finite(text: str) -> str:
+        # x - x is 0.0 for a finite x and NaN for an infinite or NaN one: one subtraction and
+        # one comparison, against two comparisons and a negation of -inf < x < inf
+        return f"{text} - {text} == 0.0"
 
     def _print_sign(self, expr):
         if not self._plain(expr.args[0]):
@@ -51,6 +55,18 @@ class PythonPrinter(BranchPrinting, PythonCodePrinter):
         if not (self.safe_trig and self._plain(expr.args[0])):
             return super()._print_IsFinite(expr)
         return f"({self._finite(self._print(expr.args[0]))})"
+
+    def _print_And(self, expr):
+        """The IsFinite terms of a conjunction (the controllers' non-finite guard) as one
+        test, as the C printer writes it: the sum of x - x over the inputs is 0.0 when every
+        x is finite and NaN otherwise (each term is 0.0 or NaN, so the sum cannot overflow),
+        a third of the time of one comparison chain per input in CPython."""
+        finite = [a for a in expr.args if type(a).__name__ == "IsFinite"]
+        if not self.safe_trig or len(finite) < 2 or not all(self._plain(a.args[0]) for a in finite):
+            return super()._print_And(expr)
+        values = [self._print(a.args[0]) for a in finite]
+        rest = [self.parenthesize(a, precedence(expr)) for a in expr.args if a not in finite]
+        return " and ".join([f"({' + '.join(f'({v} - {v})' for v in values)} == 0.0)", *rest])
 
     def _print_Min(self, expr):
         return self._inline_extremum(expr, "<") or super()._print_Min(expr)
