@@ -17,10 +17,18 @@ CPU time (time.thread_time), which leaves out the time the thread waits for a co
 machine (benchmarks/sim_instructions.py counts the C loops' instructions, which no load
 changes).  --solve-ivp adds the Python loop calling scipy's solve_ivp once per period (RK45,
 its default tolerances), a baseline of about a minute.
+
+Python's cyclic garbage collector is off during each timed run (as timeit does), after a
+gc.collect(): a full collection is a pass over every object of the process (about 15 ms
+here) and falls in whichever loop's kept tuples cross its threshold, so with it on, the same
+loop's time moves by 10-25 % with what ran before it.  --gc leaves it on, as in a user's run
+(the plain-Python anchor keeps a tuple per period and pays for those passes; the backend's
+loop keeps flat lists of floats, which the collector does not track).
 """
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import sys
 from dataclasses import replace
@@ -40,14 +48,26 @@ DURATION = 15.0
 GAINS = "paper"        # Table 2, as the issue's figures; the time per step is what is measured
 
 
-def best_of(repeat: int, *runs) -> list[tuple[float, float, int]]:
+def best_of(repeat: int, *runs, collector: bool = False) -> list[tuple[float, float, int]]:
     """Each run() -> (wall seconds, CPU seconds, periods done), called alternately `repeat`
-    times: per run the best wall time, the best CPU time and the periods done."""
+    times, each from a collected heap and, unless `collector`, with the cyclic garbage
+    collector off: per run the best wall time, the best CPU time and the periods done."""
     results = [(float("inf"), float("inf"), 0)] * len(runs)
     for _ in range(repeat):
         results = [(min(wall, new[0]), min(cpu, new[1]), new[2])
-                   for (wall, cpu, _), new in zip(results, [run() for run in runs])]
+                   for (wall, cpu, _), new in zip(results, [timed(run, collector) for run in runs])]
     return results
+
+
+def timed(run, collector: bool):
+    gc.collect()
+    if collector:
+        return run()
+    gc.disable()
+    try:
+        return run()
+    finally:
+        gc.enable()
 
 
 def backend_run(scenario, law, settings):
@@ -84,6 +104,7 @@ def main(argv=None) -> int:
     p.add_argument("--solve-ivp", action="store_true", help="add the solve_ivp-per-period baseline")
     p.add_argument("--repeat", type=int, default=7, help="C runs per loop and setting (the best is shown)")
     p.add_argument("--python-repeat", type=int, default=3, help="Python runs per loop and setting")
+    p.add_argument("--gc", action="store_true", help="leave the garbage collector on during the timed runs")
     args = p.parse_args(argv)
     study = with_changes(load(studies.find("case-a")), duration=DURATION, dt=DT)
     scenario = resolve(study).scenarios[0]
@@ -92,6 +113,8 @@ def main(argv=None) -> int:
           "seconds, best of the runs.\nratio = backend / its anchor (the same law and plant written by hand, "
           "timed alternately with it in this run), in wall time;\ncpu = the same ratio in the loop thread's CPU "
           "time (time.thread_time: the time the thread was descheduled is not counted).")
+    print("garbage collector " + ("on during the timed runs (--gc), each run from a collected heap"
+                                  if args.gc else "off during the timed runs (--gc leaves it on)"))
     print(f"load average before the run: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores "
           "(a loaded machine inflates every time)\n")
     header = (f"{'controller':<16} {'backend':<9} {'RK4/T':>5} {'time [s]':>10} {'us/RK4':>9} "
@@ -103,10 +126,11 @@ def main(argv=None) -> int:
             settings = Settings(dt=DT, substeps=substeps, gains=GAINS)
             inputs, c_run = backend_run(scenario, law, settings)
             c_anchor.run(law, inputs)                            # compiled outside the timing
-            c, c_hand = best_of(args.repeat, c_run, anchor_run(c_anchor, law, inputs))
+            c, c_hand = best_of(args.repeat, c_run, anchor_run(c_anchor, law, inputs), collector=args.gc)
             print(row(law, "c", substeps, steps, c, c_hand), flush=True)
             _, py_run = backend_run(scenario, law, replace(settings, backend="python"))
-            py, py_hand = best_of(args.python_repeat, py_run, anchor_run(python_anchor, law, inputs))
+            py, py_hand = best_of(args.python_repeat, py_run, anchor_run(python_anchor, law, inputs),
+                                  collector=args.gc)
             print(row(law, "python", substeps, steps, py, py_hand), flush=True)
         if args.solve_ivp:
             settings = Settings(dt=DT, substeps=1, backend="python", integrator="solve_ivp", gains=GAINS)

@@ -131,7 +131,8 @@ def run_fused(inputs: LoopInputs, control_module, law: str, plant, progress=None
     seconds, cpu_seconds = time.perf_counter() - started, time.thread_time() - started_cpu
     q_out, dq_out = np.full((steps + 1, n), np.nan), np.full((steps + 1, n), np.nan)
     tau_out = np.full((steps, n), np.nan)
-    q_out[:len(states)], dq_out[:len(states)] = np.array(states)[:, :n], np.array(states)[:, n:]
+    states, taus = np.array(states).reshape(-1, 2 * n), np.array(taus).reshape(-1, n)
+    q_out[:len(states)], dq_out[:len(states)] = states[:, :n], states[:, n:]
     tau_out[:len(taus)] = taus
     final = getattr(control_module, f"{law}_reset")(inputs.params, inputs.q0, inputs.dq0)
     return LoopOutputs(q_out, dq_out, tau_out, record(state, final), done, seconds, cpu_seconds=cpu_seconds)
@@ -153,7 +154,13 @@ def record(flat: tuple, template: dict) -> dict:
 def fused_loop(n: int):
     """The whole RK4 loop for n joints with every vector unrolled into scalar locals: its
     source is written out by _fused_source and compiled once per n (plain Python has no
-    faster form than straight-line float arithmetic on locals)."""
+    faster form than straight-line float arithmetic on locals).  It keeps the trajectory
+    and the torques as flat lists of floats, which the cyclic garbage collector does not
+    track: a tuple per period kept would be, and its full collections (each a pass over
+    every object of the process, about 15 ms with the runtime loaded) took about a fifth
+    of a Case A run at one RK4 step per period.  Returns (states, taus, state, steps
+    done): states holds q and dq of each period after the initial one, n + n floats each,
+    taus n floats a period."""
     namespace = {"exp": math.exp, "tanh": math.tanh, "BLOW_UP": BLOW_UP}
     exec(compile(_fused_source(n), f"<fused_loop({n})>", "exec"), namespace)
     return namespace["fused_loop"]
@@ -185,14 +192,14 @@ def _fused_source(n: int) -> str:
         f"    {names('lim')}, = limits",
         "    h = dt / substeps",
         "    half, sixth = 0.5 * h, h / 6.0",
-        f"    states, taus = [({names('q')}, {names('v')})], []",
-        "    for k in range(steps):",
-        f"        {names('nq')}, = noise_q[k]",
-        f"        {names('nv')}, = noise_dq[k]",
+        f"    states, taus = [{names('q')}, {names('v')}], []",
+        "    keep_state, keep_tau = states.extend, taus.extend",
+        # the period's inputs unpacked by the for statement itself: no index, no star-call
+        (f"    for k, ({names('nq')},), ({names('nv')},), ({names('r')},), ({names('dr')},), ({names('ddr')},), "
+         f"({names('d')},) in zip(range(steps), noise_q, noise_dq, qr, dqr, ddqr, torque):"),
         (f"        state, tau = step(params, state, k * dt, {', '.join(f'q{i} + nq{i}' for i in J)}, "
-         f"{', '.join(f'v{i} + nv{i}' for i in J)}, *qr[k], *dqr[k], *ddqr[k])"),
-        "        taus.append(tau)",
-        f"        {names('d')}, = torque[k]",
+         f"{', '.join(f'v{i} + nv{i}' for i in J)}, {names('r')}, {names('dr')}, {names('ddr')})"),
+        "        keep_tau(tau)",
         f"        {names('tau')}, = tau",
         f"        {', '.join(f'u{i}' for i in J)}, = {', '.join(f'min(max(tau{i}, -lim{i}), lim{i}) + d{i}' for i in J)}",
         "        for _ in range(substeps):",
@@ -207,7 +214,7 @@ def _fused_source(n: int) -> str:
         assign("v", lambda i: f"v{i} + sixth * (a1_{i} + 2.0 * a2_{i} + 2.0 * a3_{i} + a4_{i})"),
         f"        if not ({' and '.join(f'abs({x}{i}) < BLOW_UP' for x in 'qv' for i in J)}):",
         "            return states, taus, state, k + 1",
-        f"        states.append(({names('q')}, {names('v')}))",
+        f"        keep_state(({names('q')}, {names('v')}))",
         "        if progress and (k + 1) % report_every == 0:",
         "            progress((k + 1) / steps)",
         "    return states, taus, state, steps",

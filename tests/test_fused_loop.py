@@ -5,10 +5,11 @@ the controller state as the generated dicts."""
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
-from talon_robotics.runtime import closed_loop_c, integrate, models, studies
+from talon_robotics.runtime import api, closed_loop_c, integrate, models, studies
 from talon_robotics.runtime.loop import fused_loop, run_fused
 from talon_robotics.runtime.plan import resolve
 from talon_robotics.runtime.plant import PythonPlant
@@ -51,6 +52,25 @@ def test_fused_loop_is_the_array_form_bit_for_bit(law):
     for name, value in state.items():
         assert np.array_equal(out.final_state[name], value), name
         assert np.asarray(out.final_state[name]).dtype == np.asarray(value).dtype, name   # ints stay ints
+
+
+def test_fused_loop_on_three_joints_is_the_array_form_bit_for_bit():
+    """The unrolled source for n = 3 (docs/examples/three_link.yaml): every per-joint line
+    and the flat trajectory lists (3 + 3 floats a period) are written for n, not for 2."""
+    root = Path(__file__).resolve().parents[1]
+    study = api.parse_study({"name": "three_link_sine", "robot": str(root / "docs" / "examples" / "three_link.yaml"),
+                             "gains": "robot", "duration": 0.05, "dt": 1e-3,
+                             "reference": {"type": "sinusoid", "amplitude": 0.3, "frequency": 0.5, "phase": [0.0, 0.5, 1.0]},
+                             "disturbances": {"torque_noise_std": 0.1}}, root)
+    scenario = resolve(study).scenarios[0]
+    robot = scenario.robot
+    inputs, plant_robot = prepare(scenario, "computed_torque", Settings(dt=1e-3, substeps=2, gains="robot"))
+    control = models.python_control(robot)
+    plant = PythonPlant(plant_robot, inputs.friction)
+    out = run_fused(inputs, control, "computed_torque", plant)
+    states, taus, _ = array_form(inputs, control, "computed_torque", plant)
+    assert out.q.shape == (inputs.steps + 1, 3) and out.steps_done == inputs.steps
+    assert np.array_equal(np.hstack([out.q, out.dq]), states) and np.array_equal(out.tau, taus)
 
 
 def test_the_source_is_compiled_once_per_joint_count():
