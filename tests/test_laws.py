@@ -423,9 +423,12 @@ def test_non_finite_input_holds_torque_and_state(name, module):
     p = ctl.params()
     q, dq = CASE_A_Q0.copy(), np.zeros(N)
     state = ctl.reset(p, q, dq)
-    for k in range(20):
-        tau, state = ctl.step(state, p, q, dq, *case_a(k * DT), k * DT)
-        q, dq = arm_step(q, dq, tau, DT)
+    # numpy.select evaluates every branch: BFASMC-NN's unselected barrier branch divides by
+    # zero before its switch, which is no error of the law
+    with np.errstate(divide="ignore"):
+        for k in range(20):
+            tau, state = ctl.step(state, p, q, dq, *case_a(k * DT), k * DT)
+            q, dq = arm_step(q, dq, tau, DT)
     good = [*q, *dq, *np.concatenate(case_a(20 * DT)), 20 * DT]
     for label, (where, value) in BAD_INPUTS.items():
         if module == "math" and math.isinf(value):
@@ -439,8 +442,9 @@ def test_non_finite_input_holds_torque_and_state(name, module):
         assert ctl.field(after, "faults") == ctl.field(state, "faults") + 1, label
         unchanged = ctl.with_field(after, "faults", ctl.field(state, "faults"))
         assert np.array_equal(unchanged, state), label
-    tau, after = ctl.step(state, p, good[:N], good[N:2 * N], good[2 * N:3 * N], good[3 * N:4 * N],
-                          good[4 * N:5 * N], good[5 * N])
+    with np.errstate(divide="ignore"):
+        tau, after = ctl.step(state, p, good[:N], good[N:2 * N], good[2 * N:3 * N], good[3 * N:4 * N],
+                              good[4 * N:5 * N], good[5 * N])
     assert np.all(np.isfinite(tau)) and np.all(np.isfinite(after))
 
 

@@ -243,7 +243,7 @@ def test_parameter_outside_the_dynamics_leaves_base_parameters_unchanged():
 def test_casadi_regressor_and_base_parameters(generated_robots):
     generated = generated_robots(ROOT / "tests" / "robots" / "ur5.yaml")
     python, functions = generated.python(), casadi_model.load(generated.path(".casadi"))
-    np.testing.assert_allclose(np.ravel(functions["base_parameters"]()["out"]), python.base_parameters(),
+    np.testing.assert_allclose(np.asarray(functions["base_parameters"]()["out"]).ravel(), python.base_parameters(),
                                rtol=0, atol=0)
     for q, dq, ddq in states(generated.robot, 5):
         Y = np.asarray(functions["regressor"](q, dq, ddq))
