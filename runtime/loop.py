@@ -157,9 +157,9 @@ def fused_loop(n: int):
     faster form than straight-line float arithmetic on locals).  It keeps the trajectory
     and the torques as flat lists of floats, which the cyclic garbage collector does not
     track: a tuple per period kept would be, and its full collections (each a pass over
-    every object of the process, about 15 ms with the runtime loaded) took about a fifth
-    of a Case A run at one RK4 step per period.  Returns (states, taus, state, steps
-    done): states holds q and dq of each period after the initial one, n + n floats each,
+    every object of the process, about 15 ms with the runtime loaded) took 10-20 % of a
+    Case A run at one RK4 step per period.  Returns (states, taus, state, steps done):
+    states holds q and dq at the start and after each period done, n + n floats each,
     taus n floats a period."""
     namespace = {"exp": math.exp, "tanh": math.tanh, "BLOW_UP": BLOW_UP}
     exec(compile(_fused_source(n), f"<fused_loop({n})>", "exec"), namespace)
