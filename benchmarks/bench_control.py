@@ -1,7 +1,8 @@
 """Controller benchmark: nanoseconds per control step of each generated controller in C
 (-O2, a C loop of 10^6 steps along a Case A reference, no Python in the loop), microseconds
-per step of the generated Python, and the Cortex-M4 float code size and worst stack use of
-the control module.
+per step of the generated Python -- the array API `X_step` (dicts of arrays in and out) and
+its kernel `X_step_flat` (plain numbers and flat tuples, what the simulation loop calls) --
+and the Cortex-M4 float code size and worst stack use of the control module.
 
     python benchmarks/bench_control.py [ROBOT.yaml] [--steps N]
 """
@@ -99,14 +100,19 @@ def python_us_per_step(name: str, n: int, folder: Path) -> dict:
     spec.loader.exec_module(module)
     q, dq = np.full(n, 0.05), np.zeros(n)
     qr, dqr, ddqr = np.full(n, 0.06), np.full(n, 0.1), np.full(n, -0.5)
+    measured = [*q.tolist(), *dq.tolist(), *qr.tolist(), *dqr.tolist(), *ddqr.tolist()]
     timings = {}
     for law in LAWS:
         params = getattr(module, f"{law}_init")()
         state = getattr(module, f"{law}_reset")(params, q, dq)
-        step = getattr(module, f"{law}_step")
+        step, flat = getattr(module, f"{law}_step"), getattr(module, f"{law}_step_flat")
+        flat_params = tuple(float(x) for value in params.values() for x in np.ravel(value))
+        flat_state = getattr(module, f"{law}_reset_flat")(flat_params, *q.tolist(), *dq.tolist())
         number = 500
-        seconds = min(timeit.repeat(lambda: step(params, state, 0.0, q, dq, qr, dqr, ddqr), number=number, repeat=3))
-        timings[law] = seconds / number * 1e6
+        # the best of 5: the first repeats of a process run slower on this machine (warm-up)
+        array_api = min(timeit.repeat(lambda: step(params, state, 0.0, q, dq, qr, dqr, ddqr), number=number, repeat=5))
+        kernel = min(timeit.repeat(lambda: flat(flat_params, flat_state, 0.0, *measured), number=number, repeat=5))
+        timings[law] = (array_api / number * 1e6, kernel / number * 1e6)
     return timings
 
 
@@ -136,9 +142,9 @@ def main() -> None:
         py = python_us_per_step(robot.name, robot.dof, folder)
         m4 = cortex_m4(robot.name, folder)
     print(f"{robot.name}: {args.steps:,} C steps per controller (host, -O2, double)")
-    print(f"{'controller':<16} {'C ns/step':>10} {'Python us/step':>15}")
+    print(f"{'controller':<16} {'C ns/step':>10} {'Python us/step: X_step':>23} {'X_step_flat':>12}")
     for law in LAWS:
-        print(f"{law:<16} {c[law]:>10.1f} {py[law]:>15.1f}")
+        print(f"{law:<16} {c[law]:>10.1f} {py[law][0]:>23.1f} {py[law][1]:>12.2f}")
     if m4:
         print(f"Cortex-M4F float control module: text {m4[0]} B, worst stack {m4[1]} B (-O2)")
 
