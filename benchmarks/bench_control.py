@@ -14,6 +14,7 @@ import shutil
 import subprocess
 import tempfile
 import timeit
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -110,8 +111,8 @@ def python_us_per_step(name: str, n: int, folder: Path) -> dict:
         flat_state = getattr(module, f"{law}_reset_flat")(flat_params, *q.tolist(), *dq.tolist())
         number = 500
         # the best of 5: the first repeats of a process run slower on this machine (warm-up)
-        array_api = min(timeit.repeat(lambda: step(params, state, 0.0, q, dq, qr, dqr, ddqr), number=number, repeat=5))
-        kernel = min(timeit.repeat(lambda: flat(flat_params, flat_state, 0.0, *measured), number=number, repeat=5))
+        array_api = min(timeit.repeat(partial(step, params, state, 0.0, q, dq, qr, dqr, ddqr), number=number, repeat=5))
+        kernel = min(timeit.repeat(partial(flat, flat_params, flat_state, 0.0, *measured), number=number, repeat=5))
         timings[law] = (array_api / number * 1e6, kernel / number * 1e6)
     return timings
 
