@@ -272,6 +272,24 @@ class BranchPrinting:
     def _print_IsFinite(self, expr):
         return f"isfinite({self._print(expr.args[0])})"
 
+    def _print_And(self, expr):
+        """The IsFinite terms of a conjunction (the controllers' non-finite guard) as one
+        test: x - x is 0 for a finite x and NaN for an infinite or NaN one, and one NaN term
+        makes the sum NaN (a sum of zeros and NaNs cannot overflow), so the sum is finite
+        exactly when every x is.  Each printer spells the test (finite_sum) and the
+        conjunction: in C two instructions an input on a Cortex-M4 instead of a compare and
+        a branch each, in CPython a third of the time of a comparison chain per input."""
+        finite = [a for a in expr.args if type(a).__name__ == "IsFinite"]
+        if len(finite) < 2 or not self.sums_finite(finite):
+            return super()._print_And(expr)
+        total = " + ".join(f"({v} - {v})" for v in (self._print(a.args[0]) for a in finite))
+        rest = [self.parenthesize(a, sympy_precedence(expr)) for a in expr.args if a not in finite]
+        return f" {self.conjunction} ".join([self.finite_sum(total), *rest])
+
+    def sums_finite(self, finite: list) -> bool:
+        """Whether these IsFinite terms are printed as one finite_sum (C: always)."""
+        return True
+
     def _print_BooleanTrue(self, expr):
         return self.true
 

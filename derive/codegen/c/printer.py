@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
-from sympy.printing.precedence import precedence
 
 from ..printing import BranchPrinting, float_literal
 
@@ -56,17 +55,11 @@ class CPrinter(BranchPrinting, C99CodePrinter):
     _print_atan = _print_atan2 = _print_exp = _print_log = _print_tanh = _print_Function
     _print_Abs = _print_Function
 
-    def _print_And(self, expr):
-        """The IsFinite terms of a conjunction (the controllers' non-finite guard) as one
-        test: x - x is 0 for a finite x and NaN for an infinite or NaN one, and one NaN term
-        makes the sum NaN, so isfinite of the sum holds exactly when every x is finite: two
-        instructions an input on a Cortex-M4 instead of a compare and a branch each."""
-        finite = [a for a in expr.args if type(a).__name__ == "IsFinite"]
-        if len(finite) < 2:
-            return super()._print_And(expr)
-        values = [self._print(a.args[0]) for a in finite]
-        rest = [self.parenthesize(a, precedence(expr)) for a in expr.args if a not in finite]
-        return " && ".join([f"isfinite({' + '.join(f'({v} - {v})' for v in values)})", *rest])
+    conjunction = "&&"
+
+    @staticmethod
+    def finite_sum(total: str) -> str:
+        return f"isfinite({total})"
 
     def _print_sign(self, expr):
         return f"{self.helper}_sign({self._print(expr.args[0])})"

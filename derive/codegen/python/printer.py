@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import sympy as sp
-from sympy.printing.precedence import precedence
 from sympy.printing.pycode import PythonCodePrinter
 
 from ..printing import BranchPrinting, float_literal
@@ -56,17 +55,14 @@ class PythonPrinter(BranchPrinting, PythonCodePrinter):
             return super()._print_IsFinite(expr)
         return f"({self._finite(self._print(expr.args[0]))})"
 
-    def _print_And(self, expr):
-        """The IsFinite terms of a conjunction (the controllers' non-finite guard) as one
-        test, as the C printer writes it: the sum of x - x over the inputs is 0.0 when every
-        x is finite and NaN otherwise (each term is 0.0 or NaN, so the sum cannot overflow),
-        a third of the time of one comparison chain per input in CPython."""
-        finite = [a for a in expr.args if type(a).__name__ == "IsFinite"]
-        if not self.safe_trig or len(finite) < 2 or not all(self._plain(a.args[0]) for a in finite):
-            return super()._print_And(expr)
-        values = [self._print(a.args[0]) for a in finite]
-        rest = [self.parenthesize(a, precedence(expr)) for a in expr.args if a not in finite]
-        return " and ".join([f"({' + '.join(f'({v} - {v})' for v in values)} == 0.0)", *rest])
+    conjunction = "and"
+
+    @staticmethod
+    def finite_sum(total: str) -> str:
+        return f"({total} == 0.0)"
+
+    def sums_finite(self, finite: list) -> bool:
+        return self.safe_trig and all(self._plain(a.args[0]) for a in finite)
 
     def _print_Min(self, expr):
         return self._inline_extremum(expr, "<") or super()._print_Min(expr)
