@@ -21,7 +21,7 @@ its default tolerances), a baseline of about a minute.
 Python's cyclic garbage collector is off during each timed run (as timeit does), after a
 gc.collect(): a full collection is a pass over every object of the process (about 15 ms
 here) and falls in whichever loop's kept tuples cross its threshold, so with it on, the same
-loop's time moves by 10-25 % with what ran before it.  --gc leaves it on, as in a user's run
+loop's time moves by 10-20 % with what ran before it.  --gc leaves it on, as in a user's run
 (the plain-Python anchor keeps a tuple per period and pays for those passes; the backend's
 loop keeps flat lists of floats, which the collector does not track).
 """
@@ -61,9 +61,8 @@ def best_of(repeat: int, *runs, collector: bool = False) -> list[tuple[float, fl
 
 def timed(run, collector: bool):
     gc.collect()
-    if collector:
-        return run()
-    gc.disable()
+    if not collector:
+        gc.disable()
     try:
         return run()
     finally:
